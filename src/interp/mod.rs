@@ -1,0 +1,14 @@
+//! The interpolation core: every way the lecture interpolates an orientation or a position.
+//!
+//! f64 throughout; the renderer converts to f32 when it builds a frame. This module depends on
+//! glam and the expression crate only, and knows nothing of scenes, files or rendering.
+
+pub mod euler;
+pub mod expr;
+pub mod quat;
+pub mod reparam;
+pub mod rotation;
+pub mod rotation_curve;
+pub mod rotation_spline;
+// TEMP pub mod track;
+pub mod vector;
