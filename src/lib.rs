@@ -9,5 +9,5 @@
 //! curves, keyframe tracks and formulas of time. The command-line front end lives in [`cli`].
 //! See ARCHITECTURE.md for the layers, the conventions and the decisions behind them.
 
-// TEMP pub mod cli;
+pub mod cli;
 pub mod interp;

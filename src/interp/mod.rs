@@ -10,5 +10,5 @@ pub mod reparam;
 pub mod rotation;
 pub mod rotation_curve;
 pub mod rotation_spline;
-// TEMP pub mod track;
+pub mod track;
 pub mod vector;

@@ -1,0 +1,538 @@
+//! Tracks: keyframed values over time. A [`Track`] owns the key times, a curve through the keys
+//! (vector or rotation, chosen at run time), easing within each segment, what happens before the
+//! first and after the last key, and optionally a reparametrization for constant speed.
+//!
+//! Sampling finds the segment by binary search, so it costs `O(log n)` in the number of keys.
+//! STEP holds the previous key (the glTF rule). A turntable is an axis and an unbounded angle
+//! track ([`AxisAngleTrack`]): `0° → 720°` is two full turns, although every shortest-path slerp
+//! between two orientations stays below 180°.
+
+use std::fmt;
+use std::str::FromStr;
+
+use glam::{DQuat, DVec3};
+use thiserror::Error;
+
+use super::reparam::ArcLength;
+use super::rotation::angle_between;
+use super::rotation_curve::{Orientation, RotationCurve};
+use super::vector::{VectorCurve, VectorValue};
+
+/// A curve that a track can sample: a value per segment and fraction of the segment.
+pub trait Curve {
+    type Value: Copy;
+    /// The value on segment `segment` (key `segment` to key `segment + 1`) at `u ∈ [0, 1]`; for
+    /// a curve of one key, that key whatever the arguments.
+    fn eval(&self, segment: usize, u: f64) -> Self::Value;
+    /// How fast the value moves at `(segment, u)`, per unit of `u` (length of the derivative for
+    /// vectors, angular speed for rotations): what arc-length reparametrization integrates.
+    fn speed(&self, segment: usize, u: f64) -> f64;
+}
+
+impl<V: VectorValue> Curve for VectorCurve<V> {
+    type Value = V;
+    #[inline]
+    fn eval(&self, segment: usize, u: f64) -> V {
+        VectorCurve::eval(self, segment, u)
+    }
+    fn speed(&self, segment: usize, u: f64) -> f64 {
+        let times = self.times();
+        if times.len() < 2 {
+            return 0.0;
+        }
+        // eval_derivative is per second; per unit of u it is that times the segment duration.
+        self.eval_derivative(segment, u).length() * (times[segment + 1] - times[segment])
+    }
+}
+
+impl Curve for RotationCurve {
+    type Value = Orientation;
+    #[inline]
+    fn eval(&self, segment: usize, u: f64) -> Orientation {
+        RotationCurve::eval(self, segment, u)
+    }
+    fn speed(&self, segment: usize, u: f64) -> f64 {
+        // Central differences of the rotation angle (one-sided at the segment ends).
+        let h = 1e-6;
+        let (a, b) = ((u - h).max(0.0), (u + h).min(1.0));
+        match (self.eval(segment, a), self.eval(segment, b)) {
+            (Orientation::Rotation(p), Orientation::Rotation(q)) => angle_between(p, q) / (b - a),
+            (p, q) => {
+                let d = q.matrix() - p.matrix();
+                d.to_cols_array().iter().map(|x| x * x).sum::<f64>().sqrt() / (b - a)
+            }
+        }
+    }
+}
+
+/// Easing of the fraction `u` within every segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Easing {
+    /// `u` as is.
+    #[default]
+    None,
+    /// Starts slowly: `u²`.
+    In,
+    /// Ends slowly: `1 − (1 − u)²`.
+    Out,
+    /// Starts and ends slowly (smoothstep): `3u² − 2u³`; the curve stops at every key.
+    InOut,
+}
+
+impl Easing {
+    pub const ALL: [Easing; 4] = [Easing::None, Easing::In, Easing::Out, Easing::InOut];
+
+    /// The scene file's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Easing::None => "none",
+            Easing::In => "in",
+            Easing::Out => "out",
+            Easing::InOut => "in-out",
+        }
+    }
+
+    /// `ease(0) = 0`, `ease(1) = 1`, monotone on `[0, 1]`.
+    #[inline]
+    pub fn apply(self, u: f64) -> f64 {
+        match self {
+            Easing::None => u,
+            Easing::In => u * u,
+            Easing::Out => 1.0 - (1.0 - u) * (1.0 - u),
+            Easing::InOut => u * u * (3.0 - 2.0 * u),
+        }
+    }
+}
+
+/// What a track does outside its key range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Extrapolation {
+    /// Hold the first (or last) key's value.
+    #[default]
+    Hold,
+    /// Repeat the keyed range: the value at `t + duration` is the value at `t`.
+    Cycle,
+    /// Repeat it forwards and backwards alternately.
+    PingPong,
+}
+
+impl Extrapolation {
+    pub const ALL: [Extrapolation; 3] = [
+        Extrapolation::Hold,
+        Extrapolation::Cycle,
+        Extrapolation::PingPong,
+    ];
+
+    /// The scene file's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Extrapolation::Hold => "hold",
+            Extrapolation::Cycle => "cycle",
+            Extrapolation::PingPong => "ping-pong",
+        }
+    }
+}
+
+macro_rules! named_enum {
+    ($t:ty, $what:literal) => {
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+        impl FromStr for $t {
+            type Err = UnknownName;
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                <$t>::ALL
+                    .into_iter()
+                    .find(|e| e.name() == s)
+                    .ok_or_else(|| UnknownName {
+                        what: $what,
+                        found: s.to_string(),
+                        expected: <$t>::ALL
+                            .iter()
+                            .map(|e| e.name())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    })
+            }
+        }
+    };
+}
+named_enum!(Easing, "easing");
+named_enum!(Extrapolation, "extrapolation");
+
+/// An unknown easing or extrapolation name.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("unknown {what} \"{found}\"; expected one of: {expected}")]
+pub struct UnknownName {
+    pub what: &'static str,
+    pub found: String,
+    pub expected: String,
+}
+
+/// Why a track could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum TrackError {
+    #[error("a track needs at least one key")]
+    NoKeys,
+    #[error("key {index}: the time must be finite and later than the previous key's")]
+    BadTime { index: usize },
+}
+
+/// Keyed values over time: times, a curve, easing, extrapolation, optional constant speed.
+#[derive(Debug, Clone)]
+pub struct Track<C> {
+    times: Vec<f64>,
+    curve: C,
+    easing: Easing,
+    before: Extrapolation,
+    after: Extrapolation,
+    constant_speed: Option<ArcLength>,
+}
+
+impl<C: Curve> Track<C> {
+    /// A track over `curve`, whose keys are at `times` (finite, strictly increasing, as many as
+    /// the curve has keys: the curve was built on the same times).
+    pub fn new(times: &[f64], curve: C) -> Result<Self, TrackError> {
+        if times.is_empty() {
+            return Err(TrackError::NoKeys);
+        }
+        for (index, t) in times.iter().enumerate() {
+            if !t.is_finite() || (index > 0 && *t <= times[index - 1]) {
+                return Err(TrackError::BadTime { index });
+            }
+        }
+        Ok(Self {
+            times: times.to_vec(),
+            curve,
+            easing: Easing::None,
+            before: Extrapolation::Hold,
+            after: Extrapolation::Hold,
+            constant_speed: None,
+        })
+    }
+
+    /// Eases the fraction within every segment.
+    pub fn with_easing(mut self, easing: Easing) -> Self {
+        self.easing = easing;
+        self.rebuild_reparam();
+        self
+    }
+
+    /// What happens before the first key and after the last.
+    pub fn with_extrapolation(mut self, before: Extrapolation, after: Extrapolation) -> Self {
+        self.before = before;
+        self.after = after;
+        self
+    }
+
+    /// Reparametrizes the keyed range for constant speed (arc length; angular speed for
+    /// rotations): the track still starts at the first key at the first key time and ends at the
+    /// last key at the last key time, but moves evenly in between. Key times other than the
+    /// first and last then no longer fall on their keys.
+    pub fn with_constant_speed(mut self, on: bool) -> Self {
+        self.constant_speed = None;
+        if on {
+            self.constant_speed = Some(self.arc_length());
+        }
+        self
+    }
+
+    fn rebuild_reparam(&mut self) {
+        if self.constant_speed.is_some() {
+            self.constant_speed = Some(self.arc_length());
+        }
+    }
+
+    fn arc_length(&self) -> ArcLength {
+        let (t0, t1) = (self.first_time(), self.last_time());
+        ArcLength::new(t0, t1, &self.times, |t| {
+            let (segment, u) = self.locate_in_range(t);
+            let h = if self.times.len() > 1 {
+                self.times[segment + 1] - self.times[segment]
+            } else {
+                1.0
+            };
+            // d(value)/dt = d(value)/du' · du'/du · du/dt; the easing's derivative numerically.
+            let e = 1e-7;
+            let (a, b) = ((u - e).max(0.0), (u + e).min(1.0));
+            let du = if b > a {
+                (self.easing.apply(b) - self.easing.apply(a)) / (b - a)
+            } else {
+                1.0
+            };
+            self.curve.speed(segment, self.easing.apply(u)) * du / h
+        })
+    }
+
+    /// The curve.
+    pub fn curve(&self) -> &C {
+        &self.curve
+    }
+
+    /// The key times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    pub fn first_time(&self) -> f64 {
+        self.times[0]
+    }
+
+    pub fn last_time(&self) -> f64 {
+        self.times[self.times.len() - 1]
+    }
+
+    /// Maps any time into the keyed range by the extrapolation rules.
+    pub fn wrap_time(&self, t: f64) -> f64 {
+        let (t0, t1) = (self.first_time(), self.last_time());
+        let d = t1 - t0;
+        let rule = if t < t0 {
+            self.before
+        } else if t > t1 {
+            self.after
+        } else {
+            return t;
+        };
+        if !(d > 0.0) || !t.is_finite() {
+            return t.clamp(t0, t1);
+        }
+        match rule {
+            Extrapolation::Hold => t.clamp(t0, t1),
+            Extrapolation::Cycle => t0 + (t - t0).rem_euclid(d),
+            Extrapolation::PingPong => {
+                let p = (t - t0).rem_euclid(2.0 * d);
+                if p <= d { t0 + p } else { t0 + 2.0 * d - p }
+            }
+        }
+    }
+
+    /// The segment and the (uneased) fraction of a time inside the keyed range.
+    #[inline]
+    fn locate_in_range(&self, t: f64) -> (usize, f64) {
+        let n = self.times.len();
+        if n == 1 {
+            return (0, 0.0);
+        }
+        let i = self.times.partition_point(|&x| x <= t).clamp(1, n - 1) - 1;
+        let (a, b) = (self.times[i], self.times[i + 1]);
+        (i, ((t - a) / (b - a)).clamp(0.0, 1.0))
+    }
+
+    /// The segment and eased fraction at time `t` (after extrapolation and reparametrization).
+    pub fn locate(&self, t: f64) -> (usize, f64) {
+        let mut t = self.wrap_time(t);
+        if let Some(arc) = &self.constant_speed {
+            let (t0, t1) = (self.first_time(), self.last_time());
+            t = arc.time_at_fraction((t - t0) / (t1 - t0));
+        }
+        let (segment, u) = self.locate_in_range(t);
+        (segment, self.easing.apply(u))
+    }
+
+    /// The value at time `t` (seconds).
+    #[inline]
+    pub fn sample(&self, t: f64) -> C::Value {
+        let (segment, u) = self.locate(t);
+        self.curve.eval(segment, u)
+    }
+}
+
+/// A turn about a fixed axis by an animated, unbounded angle: turntables and clock hands.
+///
+/// `rotation(t)` is the rotation by `angle(t)` radians about `axis`; the angle track may run
+/// past 360° (two turns are 720°), which no chain of shortest-path slerps can express.
+#[derive(Debug, Clone)]
+pub struct AxisAngleTrack<A> {
+    axis: DVec3,
+    angle: A,
+}
+
+impl<A> AxisAngleTrack<A> {
+    /// `axis` must be finite and non-zero; it is normalized.
+    pub fn new(axis: DVec3, angle: A) -> Option<Self> {
+        let len = axis.length();
+        (axis.is_finite() && len > 0.0).then(|| Self {
+            axis: axis / len,
+            angle,
+        })
+    }
+
+    pub fn axis(&self) -> DVec3 {
+        self.axis
+    }
+
+    /// The rotation for an angle in radians.
+    pub fn rotation(&self, angle: f64) -> DQuat {
+        DQuat::from_axis_angle(self.axis, angle)
+    }
+}
+
+impl<C: Curve<Value = f64>> AxisAngleTrack<Track<C>> {
+    /// The rotation at time `t`.
+    pub fn sample(&self, t: f64) -> DQuat {
+        self.rotation(self.angle.sample(t))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interp::rotation_curve::RotationMode;
+    use crate::interp::vector::{VectorKey, VectorMode};
+
+    fn scalar_track(mode: VectorMode, times: &[f64], values: &[f64]) -> Track<VectorCurve<f64>> {
+        let keys: Vec<VectorKey<f64>> = values.iter().map(|&v| VectorKey::new(v)).collect();
+        Track::new(times, VectorCurve::new(mode, times, &keys).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn step_holds_the_previous_key() {
+        let t = scalar_track(VectorMode::Step, &[0.0, 1.0, 2.0], &[10.0, 20.0, 30.0]);
+        assert_eq!(t.sample(-1.0), 10.0);
+        assert_eq!(t.sample(0.0), 10.0);
+        assert_eq!(t.sample(0.999), 10.0);
+        assert_eq!(t.sample(1.0), 20.0);
+        assert_eq!(t.sample(1.5), 20.0);
+        assert_eq!(t.sample(2.0), 30.0);
+        assert_eq!(t.sample(7.0), 30.0);
+    }
+
+    #[test]
+    fn extrapolation_hold_cycle_ping_pong() {
+        let base = scalar_track(VectorMode::Linear, &[1.0, 3.0], &[0.0, 10.0]);
+        assert_eq!(base.sample(0.0), 0.0);
+        assert_eq!(base.sample(5.0), 10.0);
+        let cycle = base
+            .clone()
+            .with_extrapolation(Extrapolation::Cycle, Extrapolation::Cycle);
+        assert!((cycle.sample(4.0) - 5.0).abs() < 1e-12); // 4 ≡ 2
+        assert!((cycle.sample(0.5) - 7.5).abs() < 1e-12); // 0.5 ≡ 2.5
+        assert!((cycle.sample(1.0 + 2.0 * 1000.0 + 0.5) - 2.5).abs() < 1e-9);
+        let pp = base.with_extrapolation(Extrapolation::PingPong, Extrapolation::PingPong);
+        assert!((pp.sample(4.0) - 5.0).abs() < 1e-12); // back down from 10
+        assert!((pp.sample(5.0) - 0.0).abs() < 1e-12);
+        assert!((pp.sample(6.0) - 5.0).abs() < 1e-12);
+        assert!((pp.sample(0.0) - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn easing_keeps_the_keys_and_slows_the_ends() {
+        for e in Easing::ALL {
+            assert_eq!(e.apply(0.0), 0.0);
+            assert_eq!(e.apply(1.0), 1.0);
+            assert_eq!(e.name().parse::<Easing>(), Ok(e));
+        }
+        let t =
+            scalar_track(VectorMode::Linear, &[0.0, 1.0], &[0.0, 1.0]).with_easing(Easing::InOut);
+        assert!(t.sample(0.01) < 0.001);
+        assert!((t.sample(0.5) - 0.5).abs() < 1e-15);
+        assert!("sideways".parse::<Easing>().is_err());
+        assert!("ping-pong".parse::<Extrapolation>().is_ok());
+    }
+
+    #[test]
+    fn single_key_track_is_constant() {
+        let t = scalar_track(VectorMode::CatmullRom, &[3.0], &[4.5]);
+        for x in [-10.0, 3.0, 100.0] {
+            assert_eq!(t.sample(x), 4.5);
+        }
+        let q = DQuat::from_rotation_y(0.4);
+        let r = Track::new(
+            &[0.0],
+            RotationCurve::from_quats(RotationMode::Spline, &[0.0], &[q]).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(r.sample(5.0).quat(), Some(q));
+    }
+
+    #[test]
+    fn bad_times_are_errors() {
+        let curve = VectorCurve::new(
+            VectorMode::Linear,
+            &[0.0, 1.0],
+            &[VectorKey::new(0.0), VectorKey::new(1.0)],
+        )
+        .unwrap();
+        assert_eq!(
+            Track::new(&[], curve.clone()).err(),
+            Some(TrackError::NoKeys)
+        );
+        assert_eq!(
+            Track::new(&[1.0, 1.0], curve.clone()).err(),
+            Some(TrackError::BadTime { index: 1 })
+        );
+        assert_eq!(
+            Track::new(&[0.0, f64::NAN], curve).err(),
+            Some(TrackError::BadTime { index: 1 })
+        );
+    }
+
+    #[test]
+    fn turntable_turns_past_180_degrees_at_constant_speed() {
+        // 0° → 720° over 8 s: two full turns at 90°/s.
+        let angle = scalar_track(VectorMode::Linear, &[0.0, 8.0], &[0.0, 720f64.to_radians()]);
+        let table = AxisAngleTrack::new(DVec3::Y, angle).unwrap();
+        let expected = |t: f64| DQuat::from_rotation_y((90.0 * t as f64).to_radians());
+        for i in 0..=64 {
+            let t = i as f64 / 8.0;
+            assert!(
+                angle_between(table.sample(t), expected(t)) < 1e-12,
+                "t = {t}"
+            );
+        }
+        // Every frame-to-frame step is the same 11.25°, through 180° and 360°.
+        for i in 0..64 {
+            let (a, b) = (i as f64 / 8.0, (i + 1) as f64 / 8.0);
+            let step = angle_between(table.sample(a), table.sample(b));
+            assert!((step - 11.25f64.to_radians()).abs() < 1e-12);
+        }
+        assert!(AxisAngleTrack::new(DVec3::ZERO, 0.0).is_none());
+    }
+
+    #[test]
+    fn constant_speed_evens_out_nlerp() {
+        let a = DQuat::IDENTITY;
+        let b = DQuat::from_rotation_z(2.8);
+        let curve = RotationCurve::from_quats(RotationMode::Nlerp, &[0.0, 1.0], &[a, b]).unwrap();
+        let uneven = Track::new(&[0.0, 1.0], curve.clone()).unwrap();
+        let even = Track::new(&[0.0, 1.0], curve)
+            .unwrap()
+            .with_constant_speed(true);
+        let step = |tr: &Track<RotationCurve>, i: usize| {
+            let (p, q) = (tr.sample(i as f64 / 20.0), tr.sample((i + 1) as f64 / 20.0));
+            angle_between(p.quat().unwrap(), q.quat().unwrap())
+        };
+        let uneven_steps: Vec<f64> = (0..20).map(|i| step(&uneven, i)).collect();
+        let even_steps: Vec<f64> = (0..20).map(|i| step(&even, i)).collect();
+        let spread = |v: &[f64]| {
+            v.iter().cloned().fold(f64::MIN, f64::max) / v.iter().cloned().fold(f64::MAX, f64::min)
+        };
+        assert!(
+            spread(&uneven_steps) > 1.5,
+            "nlerp should be uneven: {}",
+            spread(&uneven_steps)
+        );
+        assert!(
+            spread(&even_steps) < 1.0 + 1e-6,
+            "reparametrized: {}",
+            spread(&even_steps)
+        );
+        // Same ends.
+        assert!(angle_between(even.sample(0.0).quat().unwrap(), a) < 1e-12);
+        assert!(angle_between(even.sample(1.0).quat().unwrap(), b) < 1e-12);
+    }
+
+    #[test]
+    fn sampling_is_a_binary_search() {
+        // 100,000 keys: every sample lands in the right segment.
+        let n = 100_000;
+        let times: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let values: Vec<f64> = (0..n).map(|i| (i * 2) as f64).collect();
+        let t = scalar_track(VectorMode::Linear, &times, &values);
+        for &x in &[0.25, 777.5, 54_321.75, 99_998.5] {
+            assert!((t.sample(x) - 2.0 * x).abs() < 1e-9);
+        }
+    }
+}

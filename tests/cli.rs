@@ -1,0 +1,114 @@
+//! The binary, run as a user runs it: output formats, exit codes and error messages.
+
+use std::process::Command;
+
+fn inbetween(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn interp_json_shows_the_lecture_example() {
+    let (code, out, err) = inbetween(&[
+        "interp",
+        "--mode",
+        "slerp,nlerp,matrix-lerp",
+        "--steps",
+        "4",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows.len(), 3 * 5);
+    let at = |mode: &str, t: f64| {
+        rows.iter()
+            .find(|r| r["mode"] == mode && (r["t"].as_f64().unwrap() - t).abs() < 1e-12)
+            .unwrap()
+            .clone()
+    };
+    // Slerp advances 30° a second, nlerp does not, both end at 120° about (1, 1, 1).
+    assert!((at("slerp", 1.0)["angle_deg"].as_f64().unwrap() - 30.0).abs() < 1e-9);
+    assert!((at("nlerp", 1.0)["angle_deg"].as_f64().unwrap() - 30.0).abs() > 1.0);
+    let end: Vec<f64> = at("slerp", 4.0)["quat_wxyz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for c in end {
+        assert!((c - 0.5).abs() < 1e-12);
+    }
+    // Matrix lerp is no rotation halfway: no quaternion, determinant 1/4.
+    let mid = at("matrix-lerp", 2.0);
+    assert!(mid["quat_wxyz"].is_null());
+    assert!((mid["det"].as_f64().unwrap() - 0.25).abs() < 1e-12);
+    // At its keys it is one.
+    assert!(!at("matrix-lerp", 0.0)["quat_wxyz"].is_null());
+}
+
+#[test]
+fn interp_takes_keys_in_every_form() {
+    let (code, out, err) = inbetween(&[
+        "interp",
+        "--mode",
+        "all",
+        "--steps",
+        "2",
+        "--format",
+        "csv",
+        "--key",
+        "0:euler=0,0,0:order=zyx",
+        "--key",
+        "1:axis=0,1,0:angle=90",
+        "--key",
+        "2:quat=1,0,0,0",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(lines[0].starts_with("mode,t,qw,qx,qy,qz"));
+    assert_eq!(lines.len(), 1 + 9 * 3);
+}
+
+#[test]
+fn bad_input_is_exit_code_2_with_a_message() {
+    for (args, needle) in [
+        (
+            vec!["interp", "--mode", "lerp"],
+            "unknown rotation interpolation \"lerp\"",
+        ),
+        (
+            vec!["interp", "--key", "x:quat=1,0,0,0"],
+            "the time is not a finite number",
+        ),
+        (vec!["interp", "--key", "0:quat=0,0,0,0"], "zero length"),
+        (
+            vec!["interp", "--key", "0:axis=1,0:angle=3"],
+            "axis takes 3 numbers",
+        ),
+        (vec!["interp", "--order", "XXY"], "--order"),
+        (
+            vec![
+                "interp",
+                "--key",
+                "0:quat=1,0,0,0",
+                "--key",
+                "0:quat=1,0,0,0",
+            ],
+            "later than the previous",
+        ),
+        (vec!["interp", "--steps", "0"], "--steps"),
+    ] {
+        let (code, out, err) = inbetween(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
