@@ -115,6 +115,19 @@ pub fn nlerp(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
 /// `slerp(q0, q1, 0) = q0` exactly; `slerp(q0, q1, 1) = ±q1`; identical and nearly identical
 /// inputs give no NaN; the result has unit norm to about 1e-15. For `t` outside `[0, 1]` it
 /// extrapolates along the same great circle.
+///
+/// ```
+/// use glam::{DQuat, DVec3};
+/// use inbetween::interp::quat::slerp;
+/// use inbetween::interp::rotation::angle_between;
+///
+/// let a = DQuat::IDENTITY;
+/// let b = DQuat::from_axis_angle(DVec3::Z, 2.0);
+/// // A third of the way is a third of the angle, and -b is the same rotation as b.
+/// let s = slerp(a, -b, 1.0 / 3.0);
+/// assert!((angle_between(a, s) - 2.0 / 3.0).abs() < 1e-15);
+/// assert_eq!(slerp(a, a, 0.5), a);
+/// ```
 pub fn slerp(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
     slerp_unchecked(q0, align(q1, q0), t)
 }
