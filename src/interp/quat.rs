@@ -155,23 +155,19 @@ pub fn slerp_long(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
         let (s, c) = (std::f64::consts::PI * t).sin_cos();
         return DQuat::from_vec4(DVec4::from(q0) * c + DVec4::from(perp) * s);
     }
-    slerp_unchecked(q0, q1, t)
+    slerp_wide(q0, q1, t)
 }
 
-/// Slerp along the great arc from `q0` to `q1` exactly as signed, with no alignment.
-///
-/// The arc angle is `θ = 2 atan2(|q0 − q1|, |q0 + q1|)` (accurate for every angle, unlike
-/// `acos(dot)`), and the weights `sin((1 − t)θ)/sin θ`, `sin(tθ)/sin θ` come from one `sin_cos`.
-/// Precondition: `q0 ≠ −q1` (θ < π); both unit.
-#[inline]
-pub fn slerp_unchecked(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
+/// Slerp along the great arc from `q0` to `q1` as signed, for any arc up to (but excluding) a
+/// half circle of the 4-sphere: the angle from `2 atan2(|q0 − q1|, |q0 + q1|)`, accurate even
+/// where `q1` is nearly `−q0` (the long path), at the price of an `atan2`.
+fn slerp_wide(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
     let a = DVec4::from(q0);
     let b = DVec4::from(q1);
     let x = (a - b).length();
     let y = (a + b).length();
     let theta = 2.0 * x.atan2(y);
     if theta < 1e-8 {
-        // The arc is a straight segment to O(θ²) ≈ 1e-16.
         let v = a * (1.0 - t) + b * t;
         return DQuat::from_vec4(v / v.length());
     }
@@ -184,34 +180,75 @@ pub fn slerp_unchecked(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
     DQuat::from_vec4(a * wa + b * wb)
 }
 
+/// Slerp along the great arc from `q0` to `q1` exactly as signed, with no alignment.
+///
+/// With `x = |q0 − q1| = 2 sin(θ/2)` the arc angle is `θ = 2 asin(x/2)`, accurate for every
+/// angle up to a quarter turn of the 4-sphere (unlike `acos(dot)`, which loses half the digits
+/// near 0); `sin θ` and `cos θ` follow from `x` without cancellation, and the weights
+/// `sin((1 − t)θ)/sin θ`, `sin(tθ)/sin θ` from one `sin_cos`. Precondition: both unit and
+/// `dot(q0, q1) ≥ 0` (so `θ ≤ π/2`); beyond that accuracy degrades gracefully up to `q1 = −q0`,
+/// which is excluded.
+#[inline]
+pub fn slerp_unchecked(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
+    let a = DVec4::from(q0);
+    let b = DVec4::from(q1);
+    let x2 = (a - b).length_squared();
+    if x2 < 1e-16 {
+        // θ < 1e-8: the arc is a straight segment to O(θ²) ≈ 1e-16.
+        let v = a * (1.0 - t) + b * t;
+        return DQuat::from_vec4(v / v.length());
+    }
+    let x = x2.sqrt();
+    let half = (0.5 * x).min(1.0).asin();
+    let theta = 2.0 * half;
+    // sin θ = 2 sin(θ/2) cos(θ/2) = x √(1 − x²/4); cos θ = 1 − x²/2.
+    let sin_theta = x * (1.0 - 0.25 * x2).max(0.0).sqrt();
+    let cos_theta = 1.0 - 0.5 * x2;
+    let (s, c) = (t * theta).sin_cos();
+    let wb = s / sin_theta;
+    let wa = c - cos_theta * wb;
+    DQuat::from_vec4(a * wa + b * wb)
+}
+
 /// A slerp arc prepared once for many samples: `q0 · exp(t · log(q0⁻¹ q1'))`, with `q1'` the sign
 /// of `q1` nearer `q0`. Evaluating costs one `sin_cos` and one quaternion product.
 ///
-/// `eval(0) = q0`, `eval(1) = ±q1`, unit norm everywhere, constant angular speed `2 |log|`.
+/// `eval(0) = q0`, `eval(1) = ±q1`, unit norm everywhere, constant angular speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlerpArc {
     pub q0: DQuat,
-    /// `log(q0⁻¹ q1')`: half the body-frame rotation vector from `q0` to `q1`.
-    pub log_delta: DVec3,
+    /// Unit axis of `q0⁻¹ q1'` (body frame), `+x` when the arc has no length.
+    axis: DVec3,
+    /// Half the rotation angle from `q0` to `q1`: `|log(q0⁻¹ q1')|`, in `[0, π/2]`.
+    half_angle: f64,
 }
 
 impl SlerpArc {
     pub fn new(q0: DQuat, q1: DQuat) -> Self {
-        let q1 = align(q1, q0);
+        let l = log(q0.conjugate() * align(q1, q0));
+        let half_angle = l.length();
+        let axis = if half_angle > 0.0 {
+            l / half_angle
+        } else {
+            DVec3::X
+        };
         Self {
             q0,
-            log_delta: log(q0.conjugate() * q1),
+            axis,
+            half_angle,
         }
     }
 
     #[inline]
     pub fn eval(&self, t: f64) -> DQuat {
-        self.q0 * exp(self.log_delta * t)
+        let (s, c) = (self.half_angle * t).sin_cos();
+        let v = self.axis * s;
+        self.q0 * DQuat::from_xyzw(v.x, v.y, v.z, c)
     }
 
     /// The rotation angle (radians) from `q0` to `q1`, in `[0, π]`.
     pub fn angle(&self) -> f64 {
-        2.0 * self.log_delta.length()
+        2.0 * self.half_angle
     }
 }
 
