@@ -7,8 +7,7 @@
 //! worst errors.
 
 use std::collections::BTreeMap;
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
-use std::str::FromStr;
+use std::f64::consts::TAU;
 
 use glam::{DQuat, DVec3};
 use inbetween::interp::euler::{
@@ -39,7 +38,7 @@ struct File {
 #[derive(Deserialize)]
 struct Meta {
     scipy_version: String,
-    n_cases_total: Num<usize>,
+    n_cases_total: usize,
 }
 
 #[derive(Deserialize)]
@@ -52,66 +51,11 @@ struct Sequence {
 #[derive(Deserialize)]
 struct Case {
     kind: String,
-    angles: [Num<f64>; 3],
-    quat_wxyz: [Num<f64>; 4],
-    matrix: [[Num<f64>; 3]; 3],
-    euler_from_matrix: [Num<f64>; 3],
+    angles: [f64; 3],
+    quat_wxyz: [f64; 4],
+    matrix: [[f64; 3]; 3],
+    euler_from_matrix: [f64; 3],
     gimbal_lock: bool,
-}
-
-/// A number of the file, parsed by Rust's correctly rounded `str::parse`.
-///
-/// serde_json's default float parser (without its `float_roundtrip` feature) may be one ulp off
-/// for 17-digit numbers; near gimbal lock, where the outer angles have condition number
-/// ~1/|cos(middle)|, that ulp alone moved matrix -> Euler results by up to 6e-11 from scipy's.
-/// So [`quote_numbers`] turns every number token into a string first, and this type parses it.
-struct Num<T>(T);
-
-impl<'de, T: FromStr> Deserialize<'de> for Num<T>
-where
-    T::Err: std::fmt::Display,
-{
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let s = String::deserialize(d)?;
-        s.parse().map(Num).map_err(serde::de::Error::custom)
-    }
-}
-
-fn unwrap<const N: usize>(a: &[Num<f64>; N]) -> [f64; N] {
-    std::array::from_fn(|k| a[k].0)
-}
-
-/// The JSON text with every number token outside string literals put in double quotes.
-fn quote_numbers(json: &str) -> String {
-    let mut out = String::with_capacity(json.len() + json.len() / 4);
-    let mut chars = json.chars().peekable();
-    let mut in_string = false;
-    while let Some(c) = chars.next() {
-        if in_string {
-            out.push(c);
-            match c {
-                '\\' => out.extend(chars.next()),
-                '"' => in_string = false,
-                _ => {}
-            }
-        } else if c == '-' || c.is_ascii_digit() {
-            out.push('"');
-            out.push(c);
-            while let Some(&n) = chars.peek() {
-                if n.is_ascii_digit() || matches!(n, '.' | 'e' | 'E' | '+' | '-') {
-                    out.push(n);
-                    chars.next();
-                } else {
-                    break;
-                }
-            }
-            out.push('"');
-        } else {
-            in_string = c == '"';
-            out.push(c);
-        }
-    }
-    out
 }
 
 /// The largest error seen so far and where.
@@ -153,21 +97,11 @@ fn angle_diff(a: f64, b: f64) -> f64 {
     d.min(TAU - d)
 }
 
-fn in_canonical_range(seq: EulerSeq, angles: DVec3) -> bool {
-    let middle_ok = if seq.is_proper() {
-        (0.0..=PI).contains(&angles.y)
-    } else {
-        (-FRAC_PI_2..=FRAC_PI_2).contains(&angles.y)
-    };
-    middle_ok && angles.to_array().iter().all(|a| (-PI..=PI).contains(a))
-}
-
 #[test]
 fn euler_conversions_match_scipy() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/euler_cases.json");
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let file: File =
-        serde_json::from_str(&quote_numbers(&text)).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let file: File = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
     assert_eq!(file.meta.scipy_version, "1.17.1");
     assert_eq!(file.sequences.len(), 24, "sequences in the file");
 
@@ -195,12 +129,12 @@ fn euler_conversions_match_scipy() {
 
         for (n, case) in sequence.cases.iter().enumerate() {
             let at = || format!("{name} #{n} ({})", case.kind);
-            let angles = DVec3::from_array(unwrap(&case.angles));
-            let [w, x, y, z] = unwrap(&case.quat_wxyz);
+            let angles = DVec3::from_array(case.angles);
+            let [w, x, y, z] = case.quat_wxyz;
             let expected_q = DQuat::from_xyzw(x, y, z, w);
-            let rows = [0, 1, 2].map(|r| unwrap(&case.matrix[r]));
+            let rows = case.matrix;
             let expected_m = mat_from_rows(rows);
-            let expected_e = unwrap(&case.euler_from_matrix);
+            let expected_e = case.euler_from_matrix;
 
             // Euler -> quaternion, up to sign.
             let q = euler_to_quat(seq, angles);
@@ -234,7 +168,7 @@ fn euler_conversions_match_scipy() {
             if e.gimbal_lock != case.gimbal_lock {
                 flag_mismatches.push(at());
             }
-            if !in_canonical_range(seq, e.angles) {
+            if !seq.is_canonical(e.angles) {
                 range_violations.push(format!("{} matrix: {}", at(), e.angles));
             }
 
@@ -246,7 +180,7 @@ fn euler_conversions_match_scipy() {
             } else {
                 round_trip.see(err, at);
             }
-            if !in_canonical_range(seq, e.angles) {
+            if !seq.is_canonical(e.angles) {
                 range_violations.push(format!("{} quat: {}", at(), e.angles));
             }
             if e.gimbal_lock == case.gimbal_lock {
@@ -277,7 +211,7 @@ fn euler_conversions_match_scipy() {
     );
 
     assert_eq!(checked, 24 * CASES_PER_SEQUENCE);
-    assert_eq!(checked, file.meta.n_cases_total.0);
+    assert_eq!(checked, file.meta.n_cases_total);
     assert!(locked > 0, "the data has gimbal-lock cases");
     assert!(
         quat.err <= QUAT_TOL,

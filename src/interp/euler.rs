@@ -210,6 +210,19 @@ impl EulerSeq {
         !self.is_proper()
     }
 
+    /// Whether `angles` lie on scipy's canonical branch for this sequence: every angle in
+    /// `[−π, π]`, the middle one in `[0, π]` for proper Euler sequences and in `[−π/2, π/2]` for
+    /// Tait-Bryan ones. [`euler_from_quat`] and [`euler_from_mat`] always answer on it.
+    pub fn is_canonical(&self, angles: DVec3) -> bool {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let middle_ok = if self.is_proper() {
+            (0.0..=PI).contains(&angles.y)
+        } else {
+            (-FRAC_PI_2..=FRAC_PI_2).contains(&angles.y)
+        };
+        middle_ok && angles.to_array().iter().all(|a| (-PI..=PI).contains(a))
+    }
+
     /// The same rotations described the other way round: the axes reversed and intrinsic and
     /// extrinsic swapped. With the angles reversed too it is the same rotation:
     /// `euler_to_quat(s, (a, b, c)) == euler_to_quat(s.reversed(), (c, b, a))`, e.g. intrinsic
@@ -470,15 +483,6 @@ mod tests {
             .fold(0.0f64, |m, x| m.max(x.abs()))
     }
 
-    fn in_canonical_range(seq: EulerSeq, angles: DVec3) -> bool {
-        let middle_ok = if seq.is_proper() {
-            (0.0..=PI).contains(&angles.y)
-        } else {
-            (-FRAC_PI_2..=FRAC_PI_2).contains(&angles.y)
-        };
-        middle_ok && angles.to_array().iter().all(|a| (-PI..=PI).contains(a))
-    }
-
     #[test]
     fn parse_accepts_all_24_and_display_round_trips() {
         let names = [
@@ -630,11 +634,7 @@ mod tests {
                 let q = euler_to_quat(seq, v);
                 for back in [euler_from_quat(seq, q), euler_from_quat(seq, -q)] {
                     assert!(!back.gimbal_lock);
-                    assert!(
-                        in_canonical_range(seq, back.angles),
-                        "{seq} {}",
-                        back.angles
-                    );
+                    assert!(seq.is_canonical(back.angles), "{seq} {}", back.angles);
                     for k in 0..3 {
                         let err = angle_diff(back.angles[k], v[k]);
                         assert!(err < 1e-12, "{seq} {v} -> {} ({err:e})", back.angles);
@@ -652,11 +652,7 @@ mod tests {
                 );
                 let q = euler_to_quat(seq, w);
                 let back = euler_from_quat(seq, q);
-                assert!(
-                    in_canonical_range(seq, back.angles),
-                    "{seq} {}",
-                    back.angles
-                );
+                assert!(seq.is_canonical(back.angles), "{seq} {}", back.angles);
                 let err = angle_between(euler_to_quat(seq, back.angles), q);
                 let tol = if back.gimbal_lock { 1e-6 } else { 1e-12 };
                 assert!(err < tol, "{seq} {w}: {err:e}");
@@ -691,11 +687,7 @@ mod tests {
                         let back = euler_from_quat(seq, q);
                         assert!(back.gimbal_lock, "{seq} {v}");
                         assert_eq!(back.angles.z, 0.0, "{seq} {v}");
-                        assert!(
-                            in_canonical_range(seq, back.angles),
-                            "{seq} {}",
-                            back.angles
-                        );
+                        assert!(seq.is_canonical(back.angles), "{seq} {}", back.angles);
                         let err = angle_between(euler_to_quat(seq, back.angles), q);
                         // Exact lock: rounding only; near it: at most offset times the moved angle.
                         let tol = 1e-15 + 2.0 * offset.abs() * (a.abs() + c.abs() + 1.0);
