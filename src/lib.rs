@@ -35,4 +35,7 @@
 //! ```
 
 pub mod cli;
+pub mod geometry;
 pub mod interp;
+pub mod output;
+pub mod render;

@@ -6,9 +6,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+use inbetween::cli::demo::{DemoPlan, DemoScene, parse_aovs};
 use inbetween::cli::{self, CliError, InterpPlan, TableFormat};
 use inbetween::interp::euler::EulerSeq;
 use inbetween::interp::rotation_curve::RotationMode;
+use inbetween::render::frame::RenderSettings;
 
 #[derive(Parser)]
 #[command(
@@ -43,6 +45,117 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
+    /// Render a built-in scene (no scene file needed): the lecture scene, or a field of spheres.
+    Demo {
+        /// "lecture", or "spheres" / "spheres:N" for a grid of N spheres (default 10000).
+        #[arg(default_value = "lecture")]
+        scene: String,
+        /// Output path; the extension is replaced per format.
+        #[arg(long, default_value = "out/lecture.png")]
+        out: std::path::PathBuf,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720")]
+        resolution: String,
+        /// Samples per pixel.
+        #[arg(long, default_value_t = 4)]
+        samples: u32,
+        /// Maximum reflection/refraction depth.
+        #[arg(long, default_value_t = 5)]
+        max_depth: u32,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output formats, comma separated: png, exr.
+        #[arg(long, default_value = "png", value_delimiter = ',')]
+        format: Vec<String>,
+        /// Debug outputs written as EXR layers, comma separated: normal, depth, albedo, object, cost.
+        #[arg(long, value_delimiter = ',')]
+        aov: Vec<String>,
+        /// Print timing and ray counts.
+        #[arg(long)]
+        stats: bool,
+    },
+}
+
+/// Parses `WIDTHxHEIGHT`.
+fn parse_resolution(s: &str) -> Result<(u32, u32), CliError> {
+    let bad = || {
+        CliError::Usage(format!(
+            "bad resolution \"{s}\": expected WIDTHxHEIGHT, e.g. 1280x720"
+        ))
+    };
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    Ok((
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    ))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn demo_plan(
+    scene: &str,
+    out: std::path::PathBuf,
+    resolution: &str,
+    samples: u32,
+    max_depth: u32,
+    threads: Option<usize>,
+    format: &[String],
+    aov: &[String],
+    stats: bool,
+) -> Result<DemoPlan, CliError> {
+    let scene = match scene.split_once(':') {
+        None if scene == "lecture" => DemoScene::Lecture,
+        None if scene == "spheres" => DemoScene::Spheres(10_000),
+        Some(("spheres", n)) => DemoScene::Spheres(
+            n.parse()
+                .ok()
+                .filter(|n| (1..=1_000_000).contains(n))
+                .ok_or_else(|| {
+                    CliError::Usage(format!("bad sphere count \"{n}\": expected 1 to 1000000"))
+                })?,
+        ),
+        _ => {
+            return Err(CliError::Usage(format!(
+                "unknown demo scene \"{scene}\"; expected lecture or spheres[:N]"
+            )));
+        }
+    };
+    let (width, height) = parse_resolution(resolution)?;
+    let (mut png, mut exr) = (false, false);
+    for f in format {
+        match f.as_str() {
+            "png" => png = true,
+            "exr" => exr = true,
+            other => {
+                return Err(CliError::Usage(format!(
+                    "unknown format \"{other}\"; expected png or exr"
+                )));
+            }
+        }
+    }
+    if threads == Some(0) {
+        return Err(CliError::Usage("--threads must be at least 1".into()));
+    }
+    let settings = RenderSettings {
+        width,
+        height,
+        samples,
+        max_depth,
+        aovs: parse_aovs(aov)?,
+        ..RenderSettings::default()
+    };
+    settings
+        .validate()
+        .map_err(|e| CliError::Usage(e.to_string()))?;
+    Ok(DemoPlan {
+        scene,
+        out,
+        png,
+        exr,
+        settings,
+        threads,
+        stats,
+    })
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -110,6 +223,34 @@ fn main() -> ExitCode {
             let stdout = std::io::stdout();
             let mut out = stdout.lock();
             cli::interp(&plan, &mut out)?;
+            out.flush()?;
+            Ok(())
+        }),
+        Command::Demo {
+            scene,
+            out,
+            resolution,
+            samples,
+            max_depth,
+            threads,
+            format,
+            aov,
+            stats,
+        } => demo_plan(
+            &scene,
+            out,
+            &resolution,
+            samples,
+            max_depth,
+            threads,
+            &format,
+            &aov,
+            stats,
+        )
+        .and_then(|plan| {
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            cli::demo::demo(&plan, &mut out)?;
             out.flush()?;
             Ok(())
         }),

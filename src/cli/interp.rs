@@ -1,41 +1,18 @@
-//! The commands behind the binary, as library code: each takes a plan (plain data parsed from
-//! the command line by `main.rs`) and writes its answer to a `Write`, so integration tests and
-//! other programs can run them without a process.
-//!
-//! `interp` prints a rotation track's samples: the interpolation core at work before any scene
+//! `inbetween interp`: prints a rotation track's samples: the interpolation core at work before any scene
 //! or renderer is involved, and the lecture's comparison of modes in a table.
 
 use std::fmt::Write as _;
-use std::io::{self, Write};
+use std::io::Write;
 
 use glam::{DVec3, DVec4};
-use thiserror::Error;
 
+use super::CliError;
 use crate::interp::euler::EulerSeq;
 use crate::interp::rotation::{
     angle_between, is_rotation, mat_to_rows, quat_from_axis_angle, quat_from_mat,
 };
 use crate::interp::rotation_curve::{Orientation, RotationCurve, RotationKey, RotationMode};
 use crate::interp::track::Track;
-
-/// A command-line error: bad usage (exit code 2) or a failed write (exit code 1).
-#[derive(Debug, Error)]
-pub enum CliError {
-    #[error("{0}")]
-    Usage(String),
-    #[error("writing the output failed: {0}")]
-    Io(#[from] io::Error),
-}
-
-impl CliError {
-    /// The process exit code (DESIGN §5): 2 for bad usage, 1 for a failed job.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            CliError::Usage(_) => 2,
-            CliError::Io(_) => 1,
-        }
-    }
-}
 
 /// Output format of `interp`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

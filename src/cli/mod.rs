@@ -1,0 +1,34 @@
+//! The commands behind the binary, as library code: each takes a plan (plain data parsed from
+//! the command line by `main.rs`) and writes its answer to a `Write` or to files, so integration
+//! tests and other programs can run them without a process.
+
+use std::io;
+
+use thiserror::Error;
+
+pub mod demo;
+pub mod interp;
+
+pub use interp::{InterpPlan, TableFormat, interp, lecture_keys, parse_key};
+
+/// A command-line error: bad usage (exit code 2) or a failed write (exit code 1).
+#[derive(Debug, Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Usage(String),
+    #[error("writing the output failed: {0}")]
+    Io(#[from] io::Error),
+    /// The job itself failed (a render or a write).
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl CliError {
+    /// The process exit code (DESIGN §5): 2 for bad usage, 1 for a failed job.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Usage(_) => 2,
+            CliError::Io(_) | CliError::Failed(_) => 1,
+        }
+    }
+}

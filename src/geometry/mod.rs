@@ -1,0 +1,9 @@
+//! Geometry: rays, shapes intersected in object space, instances with affine transforms, and
+//! the two-level acceleration structure over them. Nothing here knows about materials, lights
+//! or files (ARCHITECTURE.md, layer 1).
+
+pub mod accel;
+pub mod instance;
+pub mod mesh;
+pub mod shape;
+pub mod shapes;

@@ -1,0 +1,3 @@
+//! Output: films to files (ARCHITECTURE.md, layer 3).
+
+pub mod image;

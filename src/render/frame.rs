@@ -1,0 +1,195 @@
+//! A frame: the world at one instant, as plain data (DESIGN §1). Instances (a shape id, a
+//! material id and a `world_from_object` transform), materials, lights, a camera and the sky.
+//! Nothing here knows about keyframes: the scene layer samples its tracks into a `Frame`.
+//! Shapes are not part of the frame: they are built once per sequence (a mesh's BVH is reused
+//! in every frame) and passed alongside.
+
+use glam::Vec3;
+use thiserror::Error;
+
+use super::camera::Camera;
+use super::light::Light;
+use super::material::Material;
+use crate::geometry::instance::Instance;
+
+/// Largest accepted samples per pixel.
+pub const MAX_SAMPLES: u32 = 65_536;
+/// Largest accepted recursion depth (reflection and refraction bounces).
+pub const MAX_DEPTH: u32 = 64;
+/// Largest accepted image side, in pixels.
+pub const MAX_RESOLUTION: u32 = 16_384;
+
+/// The world at one instant.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    pub instances: Vec<Instance>,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    pub camera: Camera,
+    /// What rays that miss everything see (linear RGB).
+    pub background: Vec3,
+    /// Uniform ambient irradiance scaled by each surface's albedo (and by ambient occlusion when
+    /// it is on); zero for the pure lecture look.
+    pub ambient: Vec3,
+}
+
+/// The pixel filter: how sample positions spread around a pixel's centre. Samples are placed by
+/// importance sampling the filter and weighted equally (no negative lobes, no extra cost).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Filter {
+    /// Uniform over the pixel.
+    Box,
+    /// A tent of this radius in pixels (1.0 reaches the neighbours' centres).
+    Tent { radius: f32 },
+}
+
+impl Default for Filter {
+    fn default() -> Self {
+        Filter::Tent { radius: 1.0 }
+    }
+}
+
+/// Ambient occlusion: `samples` cosine-weighted rays per shading point, up to `distance`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AmbientOcclusion {
+    pub samples: u32,
+    pub distance: f32,
+}
+
+/// Which debug outputs to produce beside the colour (as film layers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Aovs {
+    /// World-space normal of the first hit, averaged over the pixel's samples.
+    pub normal: bool,
+    /// Distance from the camera to the first hit (`f32::MAX` where nothing is hit: writers refuse
+    /// infinities).
+    pub depth: bool,
+    /// Albedo at the first hit.
+    pub albedo: bool,
+    /// Index of the instance hit by the pixel's first sample (−1 for none).
+    pub object: bool,
+    /// Work per pixel: BVH nodes visited, primitives tested and distance-estimate steps, over
+    /// every ray of every sample.
+    pub cost: bool,
+}
+
+impl Aovs {
+    pub fn any(&self) -> bool {
+        self.normal || self.depth || self.albedo || self.object || self.cost
+    }
+}
+
+/// How to render a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub max_depth: u32,
+    pub seed: u64,
+    /// The frame number: part of every random number's key.
+    pub frame: i64,
+    pub filter: Filter,
+    pub ambient_occlusion: Option<AmbientOcclusion>,
+    pub aovs: Aovs,
+    /// Whether primary rays that miss everything leave the pixel transparent (colour 0, alpha 0:
+    /// the film's alpha is then the geometry's coverage, for compositing) instead of showing the
+    /// background (alpha 1). Either way the film is premultiplied by alpha, as EXR expects.
+    pub transparent_background: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 320,
+            height: 180,
+            samples: 1,
+            max_depth: 5,
+            seed: 0,
+            frame: 0,
+            filter: Filter::default(),
+            ambient_occlusion: None,
+            aovs: Aovs::default(),
+            transparent_background: false,
+        }
+    }
+}
+
+/// Why a frame cannot be rendered.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RenderError {
+    #[error("the resolution {width}x{height} is outside 1..={max} per side", max = MAX_RESOLUTION)]
+    BadResolution { width: u32, height: u32 },
+    #[error("samples per pixel must be in 1..={max}, found {0}", max = MAX_SAMPLES)]
+    BadSamples(u32),
+    #[error("max depth must be at most {max}, found {0}", max = MAX_DEPTH)]
+    BadDepth(u32),
+    #[error("instance {instance} names shape {shape}, but there are {count} shapes")]
+    UnknownShape {
+        instance: usize,
+        shape: u32,
+        count: usize,
+    },
+    #[error("instance {instance} names material {material}, but there are {count} materials")]
+    UnknownMaterial {
+        instance: usize,
+        material: u32,
+        count: usize,
+    },
+    #[error("the pixel filter radius must be positive and finite")]
+    BadFilter,
+    #[error("ambient occlusion needs at least one sample and a positive distance")]
+    BadAmbientOcclusion,
+}
+
+impl RenderSettings {
+    pub fn validate(&self) -> Result<(), RenderError> {
+        let ok = |v: u32| (1..=MAX_RESOLUTION).contains(&v);
+        if !ok(self.width) || !ok(self.height) {
+            return Err(RenderError::BadResolution {
+                width: self.width,
+                height: self.height,
+            });
+        }
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(RenderError::BadSamples(self.samples));
+        }
+        if self.max_depth > MAX_DEPTH {
+            return Err(RenderError::BadDepth(self.max_depth));
+        }
+        if let Filter::Tent { radius } = self.filter {
+            if !(radius > 0.0 && radius.is_finite()) {
+                return Err(RenderError::BadFilter);
+            }
+        }
+        if let Some(ao) = self.ambient_occlusion {
+            if ao.samples == 0 || !(ao.distance > 0.0) {
+                return Err(RenderError::BadAmbientOcclusion);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Frame {
+    /// Checks that every instance names an existing shape and material.
+    pub fn validate(&self, shape_count: usize) -> Result<(), RenderError> {
+        for (i, inst) in self.instances.iter().enumerate() {
+            if inst.shape as usize >= shape_count {
+                return Err(RenderError::UnknownShape {
+                    instance: i,
+                    shape: inst.shape,
+                    count: shape_count,
+                });
+            }
+            if inst.material as usize >= self.materials.len() {
+                return Err(RenderError::UnknownMaterial {
+                    instance: i,
+                    material: inst.material,
+                    count: self.materials.len(),
+                });
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,261 @@
+//! The Whitted-style integrator (Whitted 1980): at each hit, direct light from every light with a
+//! shadow ray, a Blinn-Phong highlight, optional ambient occlusion, and recursive mirror
+//! reflection and Fresnel-weighted refraction up to a maximum depth. Radiometry as DESIGN §3:
+//! Lambert is `albedo / π`, so a point light of intensity `I` makes outgoing radiance
+//! `albedo / π · I cos θ / r²`.
+//!
+//! Shadow and secondary rays leave the surface from a point pushed off along the normal by an
+//! epsilon scaled to the point's magnitude (float error grows with it), on the side the ray
+//! leaves to: no acne, no visible gap.
+
+use glam::{Vec2, Vec3, Vec3A};
+
+use super::frame::{Frame, RenderSettings};
+use super::light::orthonormal_basis;
+use super::material::{Material, fresnel_dielectric, reflect, refract};
+use super::sampler::SampleKey;
+use crate::geometry::accel::{Accel, Hit};
+use crate::geometry::shape::{Cost, Ray};
+
+/// Relative size of the offset of secondary ray origins.
+const OFFSET_SCALE: f32 = 2e-4;
+
+/// The origin of a ray leaving `p` to the side of `n` (unit): `p + n ε (1 + |p|∞)`.
+#[inline]
+pub fn offset_origin(p: Vec3A, n: Vec3A) -> Vec3A {
+    p + n * (OFFSET_SCALE * (1.0 + p.abs().max_element()))
+}
+
+/// Counts of rays traced, by kind.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    pub primary: u64,
+    pub shadow: u64,
+    pub secondary: u64,
+}
+
+impl RayCounts {
+    pub fn total(&self) -> u64 {
+        self.primary + self.shadow + self.secondary
+    }
+
+    pub fn add(&mut self, o: &RayCounts) {
+        self.primary += o.primary;
+        self.shadow += o.shadow;
+        self.secondary += o.secondary;
+    }
+}
+
+/// What the first hit of a primary ray was, for the debug outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FirstHit {
+    pub normal: Vec3A,
+    pub depth: f32,
+    pub albedo: Vec3,
+    pub instance: u32,
+}
+
+/// Everything a ray needs to know about the frame.
+pub struct Integrator<'a> {
+    pub accel: &'a Accel<'a>,
+    pub frame: &'a Frame,
+    pub settings: &'a RenderSettings,
+}
+
+/// Random dimensions: 0–3 pixel and lens; then per depth a block for lights and AO.
+const DIMS_PER_DEPTH: u32 = 64;
+const FIRST_BOUNCE_DIM: u32 = 8;
+
+impl Integrator<'_> {
+    /// Radiance along a primary ray; `first` receives the first hit (for the AOVs) and
+    /// `hit_something` whether anything was hit (alpha).
+    #[inline]
+    pub fn primary(
+        &self,
+        ray: &Ray,
+        key: &SampleKey,
+        sample: u32,
+        cost: &mut Cost,
+        counts: &mut RayCounts,
+        first: &mut Option<FirstHit>,
+    ) -> Vec3 {
+        counts.primary += 1;
+        self.radiance(ray, 0, key, sample, cost, counts, Some(first))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn radiance(
+        &self,
+        ray: &Ray,
+        depth: u32,
+        key: &SampleKey,
+        sample: u32,
+        cost: &mut Cost,
+        counts: &mut RayCounts,
+        first: Option<&mut Option<FirstHit>>,
+    ) -> Vec3 {
+        let Some(hit) = self.accel.closest_hit(ray, 0.0, f32::INFINITY, cost) else {
+            return self.frame.background;
+        };
+        let inst = &self.frame.instances[hit.instance as usize];
+        let material = &self.frame.materials[inst.material as usize];
+        let p = ray.at(hit.t);
+        let albedo = material.albedo_at(hit.object_point, p, hit.uv);
+        if let Some(first) = first {
+            *first = Some(FirstHit {
+                normal: hit.normal,
+                depth: hit.t * ray.dir.length(),
+                albedo,
+                instance: hit.instance,
+            });
+        }
+        self.shade(
+            ray, &hit, p, material, albedo, depth, key, sample, cost, counts,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn shade(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        p: Vec3A,
+        material: &Material,
+        albedo: Vec3,
+        depth: u32,
+        key: &SampleKey,
+        sample: u32,
+        cost: &mut Cost,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
+        let d = ray.dir.normalize();
+        let n = hit.normal;
+        // The side of the surface the ray arrives on.
+        let facing = if n.dot(d) > 0.0 { -n } else { n };
+        let mut color = material.emission;
+        let dim0 = FIRST_BOUNCE_DIM + depth * DIMS_PER_DEPTH;
+
+        let weight = material.surface_weight();
+        if weight > 0.0 {
+            let origin = offset_origin(p, facing);
+            let mut direct = Vec3::ZERO;
+            for (li, light) in self.frame.lights.iter().enumerate() {
+                let u = if light.is_area() {
+                    key.uniform2(sample, dim0 + 2 * li as u32)
+                } else {
+                    Vec2::ZERO
+                };
+                let Some(s) = light.sample(p, u) else {
+                    continue;
+                };
+                let cos = facing.dot(s.wi);
+                if cos <= 0.0 {
+                    continue;
+                }
+                counts.shadow += 1;
+                let shadow = Ray::new(origin, s.wi);
+                let t_max = if s.distance.is_finite() {
+                    s.distance * (1.0 - 1e-4)
+                } else {
+                    f32::INFINITY
+                };
+                if self.accel.occluded(&shadow, 0.0, t_max, cost) {
+                    continue;
+                }
+                let e = s.irradiance * cos;
+                direct += albedo * (e * std::f32::consts::FRAC_1_PI);
+                if material.specular > 0.0 {
+                    let h = (s.wi - d).normalize_or_zero();
+                    let n_h = facing.dot(h).max(0.0);
+                    let norm = (material.shininess + 8.0) / (8.0 * std::f32::consts::PI);
+                    direct += e * (material.specular * norm * n_h.powf(material.shininess));
+                }
+            }
+            let ambient = self.frame.ambient;
+            if ambient != Vec3::ZERO {
+                let visible = match self.settings.ambient_occlusion {
+                    Some(ao) => {
+                        let mut open = 0u32;
+                        let (t1, t2) = orthonormal_basis(facing);
+                        for k in 0..ao.samples {
+                            let u = key.uniform2(sample, dim0 + 40 + 2 * (k % 12));
+                            let u = Vec2::new((u.x + k as f32) / ao.samples as f32, u.y);
+                            // Cosine-weighted hemisphere (Malley's method).
+                            let r = u.x.sqrt();
+                            let phi = std::f32::consts::TAU * u.y;
+                            let z = (1.0 - u.x).max(0.0).sqrt();
+                            let w = t1 * (r * phi.cos()) + t2 * (r * phi.sin()) + facing * z;
+                            counts.shadow += 1;
+                            if !self
+                                .accel
+                                .occluded(&Ray::new(origin, w), 0.0, ao.distance, cost)
+                            {
+                                open += 1;
+                            }
+                        }
+                        open as f32 / ao.samples as f32
+                    }
+                    None => 1.0,
+                };
+                direct += albedo * ambient * visible;
+            }
+            color += direct * weight;
+        }
+
+        if depth < self.settings.max_depth {
+            if material.mirror > 0.0 {
+                let r = reflect(d, facing);
+                counts.secondary += 1;
+                let l = self.radiance(
+                    &Ray::new(offset_origin(p, facing), r),
+                    depth + 1,
+                    key,
+                    sample,
+                    cost,
+                    counts,
+                    None,
+                );
+                color += l * material.mirror_tint * material.mirror;
+            }
+            if material.transmission > 0.0 {
+                let entering = n.dot(d) < 0.0;
+                let eta = if entering {
+                    1.0 / material.ior
+                } else {
+                    material.ior
+                };
+                let cos_i = -d.dot(facing);
+                let f = fresnel_dielectric(cos_i, eta);
+                let r = reflect(d, facing);
+                counts.secondary += 1;
+                let reflected = self.radiance(
+                    &Ray::new(offset_origin(p, facing), r),
+                    depth + 1,
+                    key,
+                    sample,
+                    cost,
+                    counts,
+                    None,
+                );
+                let mut l = reflected * f;
+                if f < 1.0 {
+                    if let Some(t) = refract(d, facing, eta) {
+                        counts.secondary += 1;
+                        let through = self.radiance(
+                            &Ray::new(offset_origin(p, -facing), t),
+                            depth + 1,
+                            key,
+                            sample,
+                            cost,
+                            counts,
+                            None,
+                        );
+                        l += through * (1.0 - f);
+                    }
+                }
+                color += l * material.transmission;
+            }
+        }
+        color
+    }
+}

@@ -1,0 +1,407 @@
+//! Whole-frame renders with a known answer: radiometry of a Lambert sphere read back from EXR,
+//! instances against baked geometry, the torus's silhouette, Snell's law through a glass slab,
+//! and determinism across thread counts.
+
+use std::sync::Arc;
+
+use glam::{Affine3A, Mat3, Quat, Vec2, Vec3, Vec4};
+
+use inbetween::geometry::instance::Instance;
+use inbetween::geometry::mesh::Mesh;
+use inbetween::geometry::shape::Shape;
+use inbetween::geometry::shapes::{Cuboid, Plane, Sphere, Torus};
+use inbetween::output::image::{ExrOptions, ExrPrecision, read_exr, write_exr};
+use inbetween::render::camera::{Camera, Projection};
+use inbetween::render::demo::lecture_scene;
+use inbetween::render::film::Film;
+use inbetween::render::frame::{Aovs, Filter, Frame, RenderSettings};
+use inbetween::render::light::Light;
+use inbetween::render::material::{Material, Pattern, PatternSpace};
+use inbetween::render::renderer::render;
+
+fn ortho(height: f32, aspect: f32) -> Camera {
+    Camera::look_at(
+        Vec3::new(0.0, 0.0, 10.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Orthographic { height },
+        aspect,
+    )
+    .unwrap()
+}
+
+fn settings(width: u32, height: u32, samples: u32) -> RenderSettings {
+    RenderSettings {
+        width,
+        height,
+        samples,
+        filter: Filter::Box,
+        ..RenderSettings::default()
+    }
+}
+
+fn frame(
+    instances: Vec<Instance>,
+    materials: Vec<Material>,
+    lights: Vec<Light>,
+    camera: Camera,
+) -> Frame {
+    Frame {
+        instances,
+        materials,
+        lights,
+        camera,
+        background: Vec3::ZERO,
+        ambient: Vec3::ZERO,
+    }
+}
+
+fn tmp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("inbetween-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn lambert_sphere_under_directional_light_matches_the_formula() {
+    let (albedo, e) = (0.5f32, 3.0f32);
+    let shapes = vec![Shape::Sphere(Sphere::new(1.0).unwrap())];
+    let f = frame(
+        vec![Instance::new(0, 0, Affine3A::IDENTITY).unwrap()],
+        vec![Material::diffuse(Vec3::splat(albedo))],
+        vec![Light::Directional {
+            direction: Vec3::new(0.0, 0.0, -1.0),
+            irradiance: Vec3::splat(e),
+        }],
+        ortho(2.2, 1.0),
+    );
+    let s = settings(64, 64, 64);
+    let (film, _) = render(&shapes, &f, &s).unwrap();
+    // Through the EXR writer and reader, as a user's pipeline would see it.
+    let path = tmp_dir("lambert").join("sphere.exr");
+    write_exr(
+        &film,
+        &path,
+        &ExrOptions {
+            precision: ExrPrecision::Float,
+            layers: false,
+        },
+    )
+    .unwrap();
+    let back = read_exr(&path).unwrap();
+    let mut checked = 0;
+    let mut worst: f32 = 0.0;
+    for y in 0..64u32 {
+        for x in 0..64u32 {
+            let px = Vec2::new(
+                (x as f32 + 0.5) / 64.0 * 2.2 - 1.1,
+                1.1 - (y as f32 + 0.5) / 64.0 * 2.2,
+            );
+            let r = px.length();
+            let got = back.pixel(x, y);
+            if r < 0.85 {
+                let cos = (1.0 - r * r).sqrt();
+                let expected = albedo * e * cos / std::f32::consts::PI;
+                let rel = (got.x - expected).abs() / expected;
+                worst = worst.max(rel);
+                assert!(rel < 0.01, "pixel ({x}, {y}): {} vs {expected}", got.x);
+                assert_eq!(got.w, 1.0);
+                checked += 1;
+            } else if r > 1.05 {
+                // The (black) background, opaque.
+                assert_eq!(
+                    got,
+                    Vec4::new(0.0, 0.0, 0.0, 1.0),
+                    "pixel ({x}, {y}) outside the sphere"
+                );
+            }
+        }
+    }
+    assert!(checked > 1500);
+    println!("Lambert sphere: {checked} pixels, worst relative error {worst:.2e}");
+}
+
+#[test]
+fn an_instance_transform_renders_like_baked_geometry() {
+    // A sphere of radius 1 scaled by 1.5 and moved, against a sphere of radius 1.5 placed there.
+    let shapes = vec![
+        Shape::Sphere(Sphere::new(1.0).unwrap()),
+        Shape::Sphere(Sphere::new(1.5).unwrap()),
+    ];
+    let m = vec![Material::diffuse(Vec3::new(0.7, 0.5, 0.3))];
+    let lights = vec![Light::Point {
+        position: Vec3::new(3.0, 4.0, 5.0),
+        intensity: Vec3::splat(60.0),
+    }];
+    let cam = Camera::look_at(
+        Vec3::new(0.0, 1.0, 6.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective { fov_y_deg: 40.0 },
+        1.0,
+    )
+    .unwrap();
+    let place = Affine3A::from_scale_rotation_translation(
+        Vec3::splat(1.5),
+        Quat::from_rotation_y(0.8),
+        Vec3::new(0.3, 0.2, 0.0),
+    );
+    let moved = Affine3A::from_translation(Vec3::new(0.3, 0.2, 0.0));
+    let a = frame(
+        vec![Instance::new(0, 0, place).unwrap()],
+        m.clone(),
+        lights.clone(),
+        cam,
+    );
+    let b = frame(vec![Instance::new(1, 0, moved).unwrap()], m, lights, cam);
+    let s = settings(48, 48, 4);
+    let (fa, _) = render(&shapes, &a, &s).unwrap();
+    let (fb, _) = render(&shapes, &b, &s).unwrap();
+    let worst = fa
+        .pixels()
+        .iter()
+        .zip(fb.pixels())
+        .map(|(p, q)| (*p - *q).abs().max_element())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "instance vs baked: {worst}");
+}
+
+#[test]
+fn a_sheared_instance_matches_the_sheared_mesh() {
+    // Shear is what entry-wise matrix lerp produces: the renderer must handle it exactly.
+    let shear = Mat3::from_cols(Vec3::X, Vec3::new(0.6, 1.0, 0.0), Vec3::new(0.0, 0.3, 0.8));
+    let m = Affine3A::from_mat3(shear);
+    let (pos, idx) = cube_triangles();
+    let baked: Vec<Vec3> = pos.iter().map(|p| shear * *p).collect();
+    let shapes = vec![
+        Shape::Mesh(Arc::new(
+            Mesh::from_triangles(pos, idx.clone(), None, None, false).unwrap(),
+        )),
+        Shape::Mesh(Arc::new(
+            Mesh::from_triangles(baked, idx, None, None, false).unwrap(),
+        )),
+    ];
+    let mats = vec![Material::diffuse(Vec3::splat(0.8))];
+    let lights = vec![Light::Directional {
+        direction: Vec3::new(-0.3, -1.0, -0.5),
+        irradiance: Vec3::splat(2.0),
+    }];
+    let cam = Camera::look_at(
+        Vec3::new(2.0, 3.0, 5.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective { fov_y_deg: 45.0 },
+        1.0,
+    )
+    .unwrap();
+    let a = frame(
+        vec![Instance::new(0, 0, m).unwrap()],
+        mats.clone(),
+        lights.clone(),
+        cam,
+    );
+    let b = frame(
+        vec![Instance::new(1, 0, Affine3A::IDENTITY).unwrap()],
+        mats,
+        lights,
+        cam,
+    );
+    let s = settings(48, 48, 4);
+    let (fa, _) = render(&shapes, &a, &s).unwrap();
+    let (fb, _) = render(&shapes, &b, &s).unwrap();
+    let differing = fa
+        .pixels()
+        .iter()
+        .zip(fb.pixels())
+        .filter(|(p, q)| (**p - **q).abs().max_element() > 2e-3)
+        .count();
+    // Edge pixels may differ by a sample landing on the other side of an edge.
+    assert!(differing <= 4, "{differing} pixels differ");
+}
+
+fn cube_triangles() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let pos: Vec<Vec3> = (0..8)
+        .map(|i| {
+            Vec3::new(
+                if i & 1 == 0 { -0.5 } else { 0.5 },
+                if i & 2 == 0 { -0.5 } else { 0.5 },
+                if i & 4 == 0 { -0.5 } else { 0.5 },
+            )
+        })
+        .collect();
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let idx = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .collect();
+    (pos, idx)
+}
+
+#[test]
+fn the_torus_has_no_holes_against_its_silhouette() {
+    // Seen from above (orthographic, along -y), the torus covers R - r < |(x, z)| < R + r.
+    let (major, minor) = (0.75f32, 0.25f32);
+    let shapes = vec![Shape::Torus(Torus::new(major, minor).unwrap())];
+    let cam = Camera::look_at(
+        Vec3::new(0.0, 5.0, 0.0),
+        Vec3::ZERO,
+        Vec3::Z,
+        Projection::Orthographic { height: 2.2 },
+        1.0,
+    )
+    .unwrap();
+    let f = frame(
+        vec![Instance::new(0, 0, Affine3A::IDENTITY).unwrap()],
+        vec![Material::diffuse(Vec3::ONE)],
+        vec![Light::Directional {
+            direction: Vec3::new(0.0, -1.0, 0.0),
+            irradiance: Vec3::ONE,
+        }],
+        cam,
+    );
+    let n = 200;
+    let s = RenderSettings {
+        width: n,
+        height: n,
+        samples: 1,
+        filter: Filter::Box,
+        transparent_background: true,
+        ..RenderSettings::default()
+    };
+    // One centred sample per pixel: Box filter with 1 sample is jittered, so compare coverage
+    // against the analytic silhouette away from a band of one pixel at its edges.
+    let (film, _) = render(&shapes, &f, &s).unwrap();
+    let px = 2.2 / n as f32;
+    let mut mismatches = 0;
+    for y in 0..n {
+        for x in 0..n {
+            let wx = -1.1 + (x as f32 + 0.5) * px;
+            let wz = -1.1 + (y as f32 + 0.5) * px;
+            let rho = (wx * wx + wz * wz).sqrt();
+            let inside = rho > major - minor + px && rho < major + minor - px;
+            let outside = rho < major - minor - px || rho > major + minor + px;
+            let covered = film.pixel(x, y).w > 0.0;
+            if (inside && !covered) || (outside && covered) {
+                mismatches += 1;
+            }
+        }
+    }
+    assert_eq!(mismatches, 0);
+}
+
+#[test]
+fn same_pixels_with_one_and_two_threads() {
+    let (shapes, f) = lecture_scene(1.6);
+    let s = RenderSettings {
+        width: 96,
+        height: 54,
+        samples: 3,
+        max_depth: 4,
+        aovs: Aovs {
+            cost: true,
+            ..Aovs::default()
+        },
+        ..RenderSettings::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| render(&shapes, &f, &s).unwrap().0)
+    };
+    let one: Film = run(1);
+    let two: Film = run(2);
+    assert!(
+        one.pixels()
+            .iter()
+            .zip(two.pixels())
+            .all(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits))
+    );
+    assert_eq!(
+        one.layer("cost").map(|l| &l.data),
+        two.layer("cost").map(|l| &l.data)
+    );
+    assert!(one.is_finite());
+}
+
+#[test]
+fn a_glass_slab_shifts_the_view_by_snells_law() {
+    // Orthographic rays along -z cross a slab of thickness 1 turned by 40° about y, then meet a
+    // wall whose albedo steps from dark to bright at x = 0 (lit by ambient light only). A slab
+    // shifts a ray sideways by t sin(θ − θt) / cos θt without changing its direction.
+    let (theta, ior, thickness) = (40f32.to_radians(), 1.5f32, 1.0f32);
+    let shapes = vec![
+        Shape::Plane(Plane::new(Vec3::Z, -4.0).unwrap()),
+        Shape::Cuboid(Cuboid::new(Vec3::new(3.0, 3.0, 0.5 * thickness)).unwrap()),
+    ];
+    let wall = Material {
+        pattern: Pattern::Stripes {
+            scale: 100.0,
+            other: Vec3::ZERO,
+            axis: 0,
+            space: PatternSpace::World,
+        },
+        ..Material::diffuse(Vec3::ONE)
+    };
+    let glass = Material {
+        albedo: Vec3::ZERO,
+        transmission: 1.0,
+        ior,
+        ..Material::default()
+    };
+    let f = Frame {
+        instances: vec![
+            Instance::new(0, 0, Affine3A::IDENTITY).unwrap(),
+            Instance::new(1, 1, Affine3A::from_rotation_y(theta)).unwrap(),
+        ],
+        materials: vec![wall, glass],
+        lights: vec![],
+        camera: Camera::look_at(
+            Vec3::new(0.0, 0.0, 10.0),
+            Vec3::ZERO,
+            Vec3::Y,
+            Projection::Orthographic { height: 1.0 },
+            2.0,
+        )
+        .unwrap(),
+        background: Vec3::ZERO,
+        ambient: Vec3::ONE,
+    };
+    let (w, h) = (800u32, 8u32);
+    let s = RenderSettings {
+        width: w,
+        height: h,
+        samples: 16,
+        max_depth: 6,
+        ..RenderSettings::default()
+    };
+    let (film, _) = render(&shapes, &f, &s).unwrap();
+    // The edge: where the middle row crosses half of its brightest value.
+    let row: Vec<f32> = (0..w).map(|x| film.pixel(x, h / 2).x).collect();
+    let top = row.iter().cloned().fold(0.0f32, f32::max);
+    let half = 0.5 * top;
+    let i = row
+        .windows(2)
+        .position(|p| (p[0] - half) * (p[1] - half) <= 0.0)
+        .expect("an edge");
+    let frac = (half - row[i]) / (row[i + 1] - row[i]);
+    let pixel = 2.0 / w as f32; // the view is 2 units wide
+    let x_edge = -1.0 + (i as f32 + 0.5 + frac) * pixel;
+    let theta_t = (theta.sin() / ior).asin();
+    let shift = thickness * (theta - theta_t).sin() / theta_t.cos();
+    // The wall is bright for x in [0, 100) and dark just below 0; the edge appears shifted by the
+    // slab (the sign depends on which way it is turned).
+    println!("glass slab: edge at {x_edge}, Snell's law shift {shift}, pixel {pixel}");
+    assert!(
+        (x_edge.abs() - shift).abs() < 1.5 * pixel,
+        "edge at {x_edge}, Snell's law says ±{shift}"
+    );
+}
