@@ -112,3 +112,45 @@ fn bad_input_is_exit_code_2_with_a_message() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn demo_renders_the_lecture_scene_to_png_and_exr() {
+    let dir = std::env::temp_dir().join(format!("inbetween-cli-demo-{}", std::process::id()));
+    let out = dir.join("nested/lecture");
+    let (code, stdout, err) = inbetween(&[
+        "demo", "--out", out.to_str().unwrap(), "--resolution", "64x36", "--samples", "1",
+        "--format", "png,exr", "--aov", "normal,cost", "--stats", "--threads", "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("Mrays/s"), "{stdout}");
+    let film = inbetween::output::image::read_exr(&out.with_extension("exr")).unwrap();
+    assert_eq!((film.width(), film.height()), (64, 36));
+    assert!(film.layer("normal").is_some() && film.layer("cost").is_some());
+    let png = inbetween::output::image::read_png(&out.with_extension("png")).unwrap();
+    assert_eq!((png.width(), png.height()), (64, 36));
+    // No temporary files are left beside the frames.
+    let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn demo_bad_usage_is_exit_code_2() {
+    for (args, needle) in [
+        (vec!["demo", "--resolution", "64"], "WIDTHxHEIGHT"),
+        (vec!["demo", "--resolution", "0x10"], "resolution"),
+        (vec!["demo", "--samples", "0"], "samples"),
+        (vec!["demo", "--format", "jpg"], "unknown format"),
+        (vec!["demo", "--aov", "colour"], "unknown AOV"),
+        (vec!["demo", "teapot"], "unknown demo scene"),
+        (vec!["demo", "--threads", "0"], "--threads"),
+    ] {
+        let (code, out, err) = inbetween(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
