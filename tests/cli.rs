@@ -118,8 +118,20 @@ fn demo_renders_the_lecture_scene_to_png_and_exr() {
     let dir = std::env::temp_dir().join(format!("inbetween-cli-demo-{}", std::process::id()));
     let out = dir.join("nested/lecture");
     let (code, stdout, err) = inbetween(&[
-        "demo", "--out", out.to_str().unwrap(), "--resolution", "64x36", "--samples", "1",
-        "--format", "png,exr", "--aov", "normal,cost", "--stats", "--threads", "1",
+        "demo",
+        "--out",
+        out.to_str().unwrap(),
+        "--resolution",
+        "64x36",
+        "--samples",
+        "1",
+        "--format",
+        "png,exr",
+        "--aov",
+        "normal,cost",
+        "--stats",
+        "--threads",
+        "1",
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("Mrays/s"), "{stdout}");

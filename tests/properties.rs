@@ -72,6 +72,21 @@ fn alpha(tr: &Track<RotationCurve>, t: f64) -> DVec3 {
     (omega(tr, t + h) - omega(tr, t - h)) / (2.0 * h)
 }
 
+/// The one-sided body angular velocities at `t` (from the left and from the right), to second
+/// order: with `g(s) = 2 log(q(t)⁻¹ q(t + s))`, `g(0) = 0` and `ω = g'(0) ≈ (4 g(ε) − g(2ε)) / 2ε`.
+fn one_sided_omegas(tr: &Track<RotationCurve>, t: f64) -> (DVec3, DVec3) {
+    let eps = 1e-5;
+    let q0 = q_at(tr, t);
+    let g = |s: f64| {
+        let d = q0.conjugate() * q_at(tr, t + s);
+        let d = if d.w < 0.0 { -d } else { d };
+        log(d) * 2.0
+    };
+    let right = (4.0 * g(eps) - g(2.0 * eps)) / (2.0 * eps);
+    let left = -(4.0 * g(-eps) - g(-2.0 * eps)) / (2.0 * eps);
+    (left, right)
+}
+
 /// The jump of `f` at `t`: one-sided limits extrapolated linearly from `t ± δ`, `t ± 2δ`.
 fn jump(f: impl Fn(f64) -> DVec3, t: f64, delta: f64) -> (f64, f64) {
     let left = 2.0 * f(t - delta) - f(t - 2.0 * delta);
@@ -134,8 +149,10 @@ proptest! {
         for mode in [RotationMode::Squad, RotationMode::Bezier, RotationMode::Spline] {
             let tr = track(mode, &times, &keys);
             for &tk in &times[1..times.len() - 1] {
-                let (j, scale) = jump(|t| omega(&tr, t), tk, 1e-3);
-                prop_assert!(j < 1e-3 * (1.0 + scale), "{mode}: ω jumps by {j} at {tk} (|ω| {scale})");
+                let (l, r) = one_sided_omegas(&tr, tk);
+                let j = (l - r).length();
+                let scale = l.length().max(r.length());
+                prop_assert!(j < 1e-5 * (1.0 + scale), "{mode}: ω jumps by {j} at {tk} (|ω| {scale})");
             }
         }
     }
@@ -167,7 +184,8 @@ fn the_continuity_measure_detects_kinks() {
         DQuat::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 2.0),
     ];
     let slerp_track = track(RotationMode::Slerp, &times, &keys);
-    let (j, scale) = jump(|t| omega(&slerp_track, t), 0.6, 1e-3);
+    let (l, r) = one_sided_omegas(&slerp_track, 0.6);
+    let (j, scale) = ((l - r).length(), l.length().max(r.length()));
     assert!(
         j > 0.1 * scale,
         "piecewise slerp should kink: {j} vs {scale}"

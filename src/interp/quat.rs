@@ -186,8 +186,8 @@ fn slerp_wide(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
 /// angle up to a quarter turn of the 4-sphere (unlike `acos(dot)`, which loses half the digits
 /// near 0); `sin θ` and `cos θ` follow from `x` without cancellation, and the weights
 /// `sin((1 − t)θ)/sin θ`, `sin(tθ)/sin θ` from one `sin_cos`. Precondition: both unit and
-/// `dot(q0, q1) ≥ 0` (so `θ ≤ π/2`); beyond that accuracy degrades gracefully up to `q1 = −q0`,
-/// which is excluded.
+/// `q1 ≠ −q0`; past a quarter circle (`dot(q0, q1) < 0`, as squad's inner slerps may be) it
+/// switches to the `atan2` form, accurate up to the antipode.
 #[inline]
 pub fn slerp_unchecked(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
     let a = DVec4::from(q0);
@@ -198,8 +198,12 @@ pub fn slerp_unchecked(q0: DQuat, q1: DQuat, t: f64) -> DQuat {
         let v = a * (1.0 - t) + b * t;
         return DQuat::from_vec4(v / v.length());
     }
+    if x2 > 2.0 {
+        // Past a quarter of the 4-sphere asin loses accuracy: take the atan2 form.
+        return slerp_wide(q0, q1, t);
+    }
     let x = x2.sqrt();
-    let half = (0.5 * x).min(1.0).asin();
+    let half = (0.5 * x).asin();
     let theta = 2.0 * half;
     // sin θ = 2 sin(θ/2) cos(θ/2) = x √(1 − x²/4); cos θ = 1 − x²/2.
     let sin_theta = x * (1.0 - 0.25 * x2).max(0.0).sqrt();

@@ -266,10 +266,15 @@ pub(crate) fn check_times(times: &[f64], keys: usize) -> Result<(), CurveError> 
     Ok(())
 }
 
-/// The tangent at every key in log coordinates, per unit of time: the derivative at `t_i` of the
-/// parabola through the neighbouring keys' logs (`L_{i−1} = log(q_{i−1}⁻¹ q_i)`,
-/// `L_i = log(q_i⁻¹ q_{i+1})`), `(h_i L_{i−1}/h_{i−1} + h_{i−1} L_i/h_i) / (h_{i−1} + h_i)`.
+/// The tangent at every key in log coordinates, per unit of time: the chord average
+/// `(L_{i−1} + L_i) / (h_{i−1} + h_i)` of the neighbouring keys' logs (`L_{i−1} = log(q_{i−1}⁻¹
+/// q_i)`, `L_i = log(q_i⁻¹ q_{i+1})`), the non-uniform Catmull-Rom rule of finite differences.
 /// At the ends the key is treated as duplicated (`L_{−1} = 0`, `h_{−1} = h_0`), as Shoemake does.
+///
+/// Chosen over the derivative of the parabola through the three keys, which is second-order
+/// accurate but overshoots with very uneven spacing: with the chord average, squad's inner points
+/// satisfy `|log(q_i⁻¹ a_i)| = |L_{i−1} h_i − L_i h_{i−1}| / (2 (h_{i−1} + h_i)) ≤ max |L| / 2 ≤ π/4`
+/// whatever the spacing, so they never wrap around (which would break C1).
 fn key_tangents(h: &[f64], l: &[DVec3]) -> Vec<DVec3> {
     let n = l.len() + 1;
     (0..n)
@@ -284,7 +289,7 @@ fn key_tangents(h: &[f64], l: &[DVec3]) -> Vec<DVec3> {
             } else {
                 (l[i], h[i])
             };
-            (l_prev * (h_next / h_prev) + l_next * (h_prev / h_next)) / (h_prev + h_next)
+            (l_prev + l_next) / (h_prev + h_next)
         })
         .collect()
 }

@@ -20,6 +20,21 @@ fn sample_keys() -> (Vec<f64>, Vec<DQuat>) {
     )
 }
 
+/// The one-sided body angular velocities at `t`, to second order: with
+/// `g(s) = 2 log(q(t)⁻¹ q(t + s))`, `ω = g'(0) ≈ (4 g(ε) − g(2ε)) / 2ε` from either side.
+fn one_sided_angular_velocities(f: &dyn Fn(f64) -> DQuat, t: f64) -> (DVec3, DVec3) {
+    let eps = 1e-5;
+    let q0 = f(t);
+    let g = |s: f64| {
+        let d = q0.conjugate() * f(t + s);
+        let d = if d.w < 0.0 { -d } else { d };
+        log(d) * 2.0
+    };
+    let right = (4.0 * g(eps) - g(2.0 * eps)) / (2.0 * eps);
+    let left = -(4.0 * g(-eps) - g(-2.0 * eps)) / (2.0 * eps);
+    (left, right)
+}
+
 /// Body angular velocity by central differences at time `t` of a function of time.
 fn angular_velocity(f: &dyn Fn(f64) -> DQuat, t: f64, h: f64) -> DVec3 {
     let a = f(t - h);
@@ -92,14 +107,10 @@ fn squad_with_uneven_times_is_c1_in_time_and_the_plain_formula_is_not() {
     for k in 1..times.len() - 1 {
         let tk = times[k];
         let f = |t: f64| curve_at(&fixed, &times, t);
-        let left = angular_velocity(&f, tk - 2e-4, h);
-        let right = angular_velocity(&f, tk + 2e-4, h);
-        // One-sided limits, extrapolated linearly to the key from two points per side.
-        let left2 = angular_velocity(&f, tk - 4e-4, h);
-        let right2 = angular_velocity(&f, tk + 4e-4, h);
-        let jump = ((2.0 * right - right2) - (2.0 * left - left2)).length();
+        let (left, right) = one_sided_angular_velocities(&f, tk);
+        let jump = (right - left).length();
         assert!(
-            jump < 1e-5 * (1.0 + left.length()),
+            jump < 1e-6 * (1.0 + left.length()),
             "time-aware squad jumps by {jump} at key {k}"
         );
         let pl = angular_velocity(&plain, tk - 2e-4, h);
@@ -133,13 +144,10 @@ fn bezier_is_c1_in_time() {
     let f = |t: f64| curve_at(&c, &times, t);
     for k in 1..times.len() - 1 {
         let tk = times[k];
-        let l1 = angular_velocity(&f, tk - 2e-4, 1e-6);
-        let l2 = angular_velocity(&f, tk - 4e-4, 1e-6);
-        let r1 = angular_velocity(&f, tk + 2e-4, 1e-6);
-        let r2 = angular_velocity(&f, tk + 4e-4, 1e-6);
-        let jump = ((2.0 * r1 - r2) - (2.0 * l1 - l2)).length();
+        let (l1, r1) = one_sided_angular_velocities(&f, tk);
+        let jump = (r1 - l1).length();
         assert!(
-            jump < 1e-5 * (1.0 + l1.length()),
+            jump < 1e-6 * (1.0 + l1.length()),
             "bezier jumps by {jump} at key {k}"
         );
     }
