@@ -10,7 +10,7 @@ use inbetween::cli::demo::{DemoPlan, DemoScene, parse_aovs};
 use inbetween::cli::{self, CliError, InterpPlan, TableFormat};
 use inbetween::interp::euler::EulerSeq;
 use inbetween::interp::rotation_curve::RotationMode;
-use inbetween::render::frame::RenderSettings;
+use inbetween::render::frame::{AmbientOcclusion, RenderSettings};
 
 #[derive(Parser)]
 #[command(
@@ -71,6 +71,10 @@ enum Command {
         /// Debug outputs written as EXR layers, comma separated: normal, depth, albedo, object, cost.
         #[arg(long, value_delimiter = ',')]
         aov: Vec<String>,
+        /// Ambient occlusion: this many rays per shading point darken the ambient light in
+        /// creases (0: off).
+        #[arg(long, default_value_t = 0)]
+        ao: u32,
         /// Print timing and ray counts.
         #[arg(long)]
         stats: bool,
@@ -101,6 +105,7 @@ fn demo_plan(
     threads: Option<usize>,
     format: &[String],
     aov: &[String],
+    ao: u32,
     stats: bool,
 ) -> Result<DemoPlan, CliError> {
     let scene = match scene.split_once(':') {
@@ -143,6 +148,13 @@ fn demo_plan(
         max_depth,
         aovs: parse_aovs(aov)?,
         ..RenderSettings::default()
+    };
+    let settings = RenderSettings {
+        ambient_occlusion: (ao > 0).then_some(AmbientOcclusion {
+            samples: ao.min(1024),
+            distance: 1.5,
+        }),
+        ..settings
     };
     settings
         .validate()
@@ -235,6 +247,7 @@ fn main() -> ExitCode {
             threads,
             format,
             aov,
+            ao,
             stats,
         } => demo_plan(
             &scene,
@@ -245,6 +258,7 @@ fn main() -> ExitCode {
             threads,
             &format,
             &aov,
+            ao,
             stats,
         )
         .and_then(|plan| {
