@@ -16,6 +16,41 @@ fn place(shape: u32, material: u32, m: Affine3A) -> Instance {
     Instance::new(shape, material, m).expect("finite demo transform")
 }
 
+/// A frame under the demo scenes' sky (a pale blue background, a faint ambient light).
+fn under_sky(
+    instances: Vec<Instance>,
+    materials: Vec<Material>,
+    lights: Vec<Light>,
+    camera: Camera,
+) -> Frame {
+    Frame {
+        instances,
+        materials,
+        lights,
+        camera,
+        background: Vec3::new(0.55, 0.65, 0.85),
+        ambient: Vec3::splat(0.05),
+    }
+}
+
+fn point_light(position: Vec3, intensity: f32) -> Light {
+    Light::Point {
+        position,
+        intensity: Vec3::splat(intensity),
+    }
+}
+
+fn perspective(position: Vec3, target: Vec3, fov_y_deg: f32, aspect: f32) -> Camera {
+    Camera::look_at(
+        position,
+        target,
+        Vec3::Y,
+        Projection::Perspective { fov_y_deg },
+        aspect,
+    )
+    .expect("valid demo camera")
+}
+
 /// The lecture scene for an image of the given aspect ratio (width / height).
 pub fn lecture_scene(aspect: f32) -> (Vec<Shape>, Frame) {
     let shapes = vec![
@@ -89,34 +124,16 @@ pub fn lecture_scene(aspect: f32) -> (Vec<Shape>, Frame) {
         place(2, 4, Affine3A::from_translation(Vec3::new(0.8, 0.7, -2.0))),
     ];
     let lights = vec![
-        Light::Point {
-            position: Vec3::new(6.0, 10.0, 6.0),
-            intensity: Vec3::splat(300.0),
-        },
-        Light::Point {
-            position: Vec3::new(-6.0, 6.0, 4.0),
-            intensity: Vec3::splat(80.0),
-        },
+        point_light(Vec3::new(6.0, 10.0, 6.0), 300.0),
+        point_light(Vec3::new(-6.0, 6.0, 4.0), 80.0),
     ];
-    let camera = Camera::look_at(
+    let camera = perspective(
         Vec3::new(0.0, 3.0, 10.0),
         Vec3::new(0.0, 1.0, 0.0),
-        Vec3::Y,
-        Projection::Perspective { fov_y_deg: 35.0 },
+        35.0,
         aspect,
-    )
-    .expect("valid demo value");
-    (
-        shapes,
-        Frame {
-            instances,
-            materials,
-            lights,
-            camera,
-            background: Vec3::new(0.55, 0.65, 0.85),
-            ambient: Vec3::splat(0.05),
-        },
-    )
+    );
+    (shapes, under_sky(instances, materials, lights, camera))
 }
 
 /// `count` small spheres in a square grid on a floor, seen from above at an angle (the
@@ -153,30 +170,15 @@ pub fn sphere_field(count: usize, aspect: f32) -> (Vec<Shape>, Frame) {
             direction: Vec3::new(-0.4, -1.0, -0.3),
             irradiance: Vec3::splat(2.5),
         },
-        Light::Point {
-            position: Vec3::new(0.0, 20.0, half),
-            intensity: Vec3::splat(400.0),
-        },
+        point_light(Vec3::new(0.0, 20.0, half), 400.0),
     ];
-    let camera = Camera::look_at(
+    let camera = perspective(
         Vec3::new(0.0, 0.45 * side as f32, 0.9 * side as f32),
         Vec3::ZERO,
-        Vec3::Y,
-        Projection::Perspective { fov_y_deg: 50.0 },
+        50.0,
         aspect,
-    )
-    .expect("valid demo camera");
-    (
-        shapes,
-        Frame {
-            instances,
-            materials,
-            lights,
-            camera,
-            background: Vec3::new(0.55, 0.65, 0.85),
-            ambient: Vec3::splat(0.05),
-        },
-    )
+    );
+    (shapes, under_sky(instances, materials, lights, camera))
 }
 
 /// A torus tessellated into `2 · rings · segments` triangles (positions and indices), in the
@@ -231,32 +233,14 @@ pub fn mesh_scene(mesh: Shape, aspect: f32) -> (Vec<Shape>, Frame) {
         ),
     ];
     let lights = vec![
-        Light::Point {
-            position: Vec3::new(4.0, 8.0, 6.0),
-            intensity: Vec3::splat(250.0),
-        },
-        Light::Point {
-            position: Vec3::new(-5.0, 5.0, 3.0),
-            intensity: Vec3::splat(60.0),
-        },
+        point_light(Vec3::new(4.0, 8.0, 6.0), 250.0),
+        point_light(Vec3::new(-5.0, 5.0, 3.0), 60.0),
     ];
-    let camera = Camera::look_at(
+    let camera = perspective(
         Vec3::new(0.0, 2.5, 5.0),
         Vec3::new(0.0, 1.0, 0.0),
-        Vec3::Y,
-        Projection::Perspective { fov_y_deg: 40.0 },
+        40.0,
         aspect,
-    )
-    .expect("valid demo camera");
-    (
-        shapes,
-        Frame {
-            instances,
-            materials,
-            lights,
-            camera,
-            background: Vec3::new(0.55, 0.65, 0.85),
-            ambient: Vec3::splat(0.05),
-        },
-    )
+    );
+    (shapes, under_sky(instances, materials, lights, camera))
 }

@@ -203,18 +203,20 @@ impl Integrator<'_> {
         }
 
         if depth < self.settings.max_depth {
-            if material.mirror > 0.0 {
-                let r = reflect(d, facing);
+            let mut trace = |origin: Vec3A, dir: Vec3A| {
                 counts.secondary += 1;
-                let l = self.radiance(
-                    &Ray::new(offset_origin(p, facing), r),
+                self.radiance(
+                    &Ray::new(origin, dir),
                     depth + 1,
                     key,
                     sample,
                     cost,
                     counts,
                     None,
-                );
+                )
+            };
+            if material.mirror > 0.0 {
+                let l = trace(offset_origin(p, facing), reflect(d, facing));
                 color += l * material.mirror_tint * material.mirror;
             }
             if material.transmission > 0.0 {
@@ -224,33 +226,11 @@ impl Integrator<'_> {
                 } else {
                     material.ior
                 };
-                let cos_i = -d.dot(facing);
-                let f = fresnel_dielectric(cos_i, eta);
-                let r = reflect(d, facing);
-                counts.secondary += 1;
-                let reflected = self.radiance(
-                    &Ray::new(offset_origin(p, facing), r),
-                    depth + 1,
-                    key,
-                    sample,
-                    cost,
-                    counts,
-                    None,
-                );
-                let mut l = reflected * f;
+                let f = fresnel_dielectric(-d.dot(facing), eta);
+                let mut l = trace(offset_origin(p, facing), reflect(d, facing)) * f;
                 if f < 1.0 {
                     if let Some(t) = refract(d, facing, eta) {
-                        counts.secondary += 1;
-                        let through = self.radiance(
-                            &Ray::new(offset_origin(p, -facing), t),
-                            depth + 1,
-                            key,
-                            sample,
-                            cost,
-                            counts,
-                            None,
-                        );
-                        l += through * (1.0 - f);
+                        l += trace(offset_origin(p, -facing), t) * (1.0 - f);
                     }
                 }
                 color += l * material.transmission;
