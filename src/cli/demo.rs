@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::CliError;
+use crate::output::aov::aov_picture;
 use crate::output::image::{ExrOptions, ExrPrecision, PngOptions, write_exr, write_png};
 use crate::render::demo::{lecture_scene, sphere_field};
 use crate::render::frame::{Aovs, RenderSettings};
@@ -94,6 +95,15 @@ pub fn demo(plan: &DemoPlan, out: &mut dyn Write) -> Result<(), CliError> {
         write_png(&film, &path, &PngOptions::default())
             .map_err(|e| CliError::Failed(e.to_string()))?;
         written.push(path);
+        // Debug outputs as pictures beside the frame: out/lecture.cost.png and so on.
+        for layer in film.layers() {
+            if let Some(picture) = aov_picture(&film, &layer.name) {
+                let path = plan.out.with_extension(format!("{}.png", layer.name));
+                write_png(&picture, &path, &PngOptions::default())
+                    .map_err(|e| CliError::Failed(e.to_string()))?;
+                written.push(path);
+            }
+        }
     }
     if plan.exr {
         let path = plan.out.with_extension("exr");

@@ -1,4 +1,5 @@
 //! Output: films to files (ARCHITECTURE.md, layer 3).
 
+pub mod aov;
 pub mod image;
 pub mod sequence;
