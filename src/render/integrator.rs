@@ -62,7 +62,9 @@ pub struct Integrator<'a> {
     pub settings: &'a RenderSettings,
 }
 
-/// Random dimensions: 0–3 pixel and lens; then per depth a block for lights and AO.
+/// Random dimensions: 0–5 pixel and lens (the renderer's); then per depth a block of 64: two per
+/// area light from the block's start (up to 20 lights before they share dimensions with AO), and
+/// ambient occlusion from offset 40.
 const DIMS_PER_DEPTH: u32 = 64;
 const FIRST_BOUNCE_DIM: u32 = 8;
 

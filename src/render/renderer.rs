@@ -107,7 +107,8 @@ pub fn render(
                 let offset = filter_offset(settings.filter, key.stratified2(s, n, 0));
                 let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
                 let ndc = Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
-                let lens = key.stratified2(s, n, 2);
+                // Dimensions 0–2 place the sample in the pixel, 3–5 on the lens.
+                let lens = key.stratified2(s, n, 3);
                 let ray = frame.camera.ray(ndc, lens);
                 let mut first: Option<FirstHit> = None;
                 let l = integrator.primary(&ray, &key, s, &mut cost, &mut counts, &mut first);
