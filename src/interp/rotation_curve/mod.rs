@@ -391,7 +391,15 @@ pub fn bezier_controls(times: &[f64], keys: &[DQuat]) -> Vec<[DQuat; 4]> {
         .map(|i| {
             let prev = keys[i.saturating_sub(1)];
             let next = keys[(i + 1).min(n - 1)];
-            let target = bisect(double(prev, keys[i]), next);
+            let reflected = double(prev, keys[i]);
+            if (reflected + next).length_squared() < 1e-24 {
+                // Bisect of opposite points is undefined (the path doubles back through the
+                // key): take the chord-average tangent, `(L_{i−1} + L_i) / 6` per unit of u,
+                // which is what Shoemake's construction approximates elsewhere.
+                let inv = keys[i].conjugate();
+                return (log(inv * next) - log(inv * prev)) / 6.0;
+            }
+            let target = bisect(reflected, next);
             let a = slerp_unchecked(keys[i], target, 1.0 / 3.0);
             log(keys[i].conjugate() * a)
         })

@@ -236,3 +236,25 @@ fn single_key_is_constant_in_every_mode() {
         );
     }
 }
+
+#[test]
+fn bezier_through_a_key_that_doubles_back_is_finite() {
+    // A half turn, the identity, the same half turn with the other sign: Shoemake's Bisect would
+    // meet two opposite points at the middle key (found by the scene layer's property tests).
+    let keys = [
+        DQuat::from_xyzw(0.0, 0.0, -1.0, 0.0),
+        DQuat::IDENTITY,
+        DQuat::from_xyzw(0.0, 0.0, 1.0, 0.0),
+    ];
+    let c = RotationCurve::from_quats(RotationMode::Bezier, &[0.0, 1.0, 2.0], &keys).unwrap();
+    for seg in 0..2 {
+        for i in 0..=10 {
+            let q = c.eval(seg, i as f64 / 10.0).quat().unwrap();
+            assert!(
+                q.is_finite() && (q.length() - 1.0).abs() < 1e-12,
+                "segment {seg} at {i}"
+            );
+        }
+    }
+    assert!(angle_between(c.eval(0, 1.0).quat().unwrap(), DQuat::IDENTITY) < 1e-12);
+}
