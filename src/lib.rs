@@ -39,3 +39,4 @@ pub mod geometry;
 pub mod interp;
 pub mod output;
 pub mod render;
+pub mod scene;
