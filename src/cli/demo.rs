@@ -64,6 +64,15 @@ pub fn demo(plan: &DemoPlan, out: &mut dyn Write) -> Result<(), CliError> {
         DemoScene::Lecture => lecture_scene(aspect),
         DemoScene::Spheres(n) => sphere_field(n, aspect),
     };
+    // The output folder first: a render that cannot be written is not started.
+    if let Some(parent) = plan.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| {
+            CliError::Failed(format!(
+                "cannot create the output folder {}: {e}",
+                parent.display()
+            ))
+        })?;
+    }
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = plan.threads {
         builder = builder.num_threads(n);
@@ -80,14 +89,6 @@ pub fn demo(plan: &DemoPlan, out: &mut dyn Write) -> Result<(), CliError> {
         return Err(CliError::Failed(format!(
             "the render produced a non-finite pixel at ({x}, {y}): a renderer bug"
         )));
-    }
-    if let Some(parent) = plan.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| {
-            CliError::Failed(format!(
-                "cannot create the output folder {}: {e}",
-                parent.display()
-            ))
-        })?;
     }
     let mut written = Vec::new();
     if plan.png {
