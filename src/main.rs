@@ -1,15 +1,23 @@
 //! The `inbetween` binary: parses the command line into a plan, runs the library, and maps
-//! errors to exit codes (0 success, 1 failed job, 2 bad usage; DESIGN §5).
+//! errors to exit codes (0 success, 1 failed job, 2 bad usage or a bad scene, 130 interrupted;
+//! DESIGN §5).
 
 use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use inbetween::cli::check::CheckPlan;
 use inbetween::cli::demo::{DemoPlan, DemoScene, parse_aovs};
+use inbetween::cli::render::{Formats, RenderPlan, SceneSource};
+use inbetween::cli::sample::{SampleFormat, SamplePlan};
 use inbetween::cli::{self, CliError, InterpPlan, TableFormat};
 use inbetween::interp::euler::EulerSeq;
 use inbetween::interp::rotation_curve::RotationMode;
+use inbetween::output::sequence::Shard;
 use inbetween::render::frame::{AmbientOcclusion, RenderSettings};
 
 #[derive(Parser)]
@@ -25,6 +33,58 @@ struct Args {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Render a scene's frames to its output pattern (#### is the frame number).
+    ///
+    /// Without SCENE, renders the built-in lecture scene (scenes/lecture.toml) to out/lecture/.
+    Render {
+        /// The scene file (TOML).
+        scene: Option<PathBuf>,
+        /// Frames: N, A-B, A-B:STEP, or a comma list, within the scene's range.
+        #[arg(long)]
+        frames: Option<String>,
+        /// Render only block I of N (0-based), e.g. a Slurm array's or Kubernetes Indexed
+        /// Job's index: the N shards together render every frame exactly once.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Output pattern with #### for the frame number, or a folder.
+        #[arg(long)]
+        out: Option<String>,
+        /// Image size WIDTHxHEIGHT (default: the scene's).
+        #[arg(long)]
+        resolution: Option<String>,
+        /// Samples per pixel (default: the scene's).
+        #[arg(long)]
+        samples: Option<u32>,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// File formats, comma separated: png, exr (default: the output pattern's extension).
+        #[arg(long, value_delimiter = ',')]
+        format: Vec<String>,
+        /// Skip frames whose files exist and decode (resume a render).
+        #[arg(long)]
+        skip_existing: bool,
+        /// Quick look: a quarter of the resolution on each side, one sample per pixel.
+        #[arg(long)]
+        preview: bool,
+        /// Print rays per second, time per frame and peak memory.
+        #[arg(long)]
+        stats: bool,
+    },
+    /// Print the interpolation core's answer per frame and object, without rendering.
+    Sample {
+        scene: PathBuf,
+        /// Frames: N, A-B, A-B:STEP, or a comma list (default: the scene's range).
+        #[arg(long)]
+        frames: Option<String>,
+        /// Only this object (repeat for several).
+        #[arg(long = "object", value_name = "NAME")]
+        objects: Vec<String>,
+        #[arg(long, value_enum, default_value_t = SampleFormatArg::Json)]
+        format: SampleFormatArg,
+    },
+    /// Validate a scene and print a summary (frames, time range, objects, lights).
+    Check { scene: PathBuf },
     /// Print the samples of a rotation track, for one or more interpolation modes.
     ///
     /// Without --key, the lecture's example: identity at t = 0 to 120° about (1, 1, 1) at t = 4.
@@ -171,6 +231,76 @@ fn demo_plan(
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum SampleFormatArg {
+    Json,
+    Csv,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn render_plan(
+    scene: Option<PathBuf>,
+    frames: Option<String>,
+    shard: Option<String>,
+    out: Option<String>,
+    resolution: Option<String>,
+    samples: Option<u32>,
+    threads: Option<usize>,
+    format: &[String],
+    skip_existing: bool,
+    preview: bool,
+    stats: bool,
+) -> Result<RenderPlan, CliError> {
+    let scene = match scene {
+        Some(p) => SceneSource::File(p),
+        None => SceneSource::BuiltIn,
+    };
+    let shard = shard
+        .map(|s| Shard::parse(&s).map_err(|e| CliError::Usage(format!("--shard: {e}"))))
+        .transpose()?;
+    let resolution = resolution.map(|r| parse_resolution(&r)).transpose()?;
+    let formats = if format.is_empty() {
+        None
+    } else {
+        let mut f = Formats {
+            png: false,
+            exr: false,
+        };
+        for name in format {
+            match name.as_str() {
+                "png" => f.png = true,
+                "exr" => f.exr = true,
+                other => {
+                    return Err(CliError::Usage(format!(
+                        "--format: unknown format \"{other}\"; expected png, exr or png,exr"
+                    )));
+                }
+            }
+        }
+        Some(f)
+    };
+    if samples == Some(0) {
+        return Err(CliError::Usage("--samples must be at least 1".into()));
+    }
+    Ok(RenderPlan {
+        frames,
+        shard,
+        out,
+        resolution,
+        samples,
+        threads,
+        formats,
+        skip_existing,
+        preview,
+        stats,
+        progress: true,
+        ..RenderPlan::new(scene)
+    })
+}
+
+/// Set by Ctrl-C: the render stops between rows and exits with 130.
+static CANCEL: AtomicBool = AtomicBool::new(false);
+
+#[derive(Clone, Copy, ValueEnum)]
 enum Format {
     Table,
     Csv,
@@ -225,6 +355,69 @@ fn interp_plan(
 fn main() -> ExitCode {
     let args = Args::parse();
     let result = match args.command {
+        Command::Render {
+            scene,
+            frames,
+            shard,
+            out,
+            resolution,
+            samples,
+            threads,
+            format,
+            skip_existing,
+            preview,
+            stats,
+        } => render_plan(
+            scene,
+            frames,
+            shard,
+            out,
+            resolution,
+            samples,
+            threads,
+            &format,
+            skip_existing,
+            preview,
+            stats,
+        )
+        .and_then(|plan| {
+            // The first Ctrl-C stops cleanly (the frame in flight is dropped, nothing partial
+            // is written); a second one exits at once.
+            let _ = ctrlc::set_handler(|| {
+                if CANCEL.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+            });
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            let r = cli::render::render(&plan, &mut out, &CANCEL);
+            out.flush()?;
+            r
+        }),
+        Command::Sample {
+            scene,
+            frames,
+            objects,
+            format,
+        } => {
+            let plan = SamplePlan {
+                scene,
+                frames,
+                objects,
+                format: match format {
+                    SampleFormatArg::Json => SampleFormat::Json,
+                    SampleFormatArg::Csv => SampleFormat::Csv,
+                },
+            };
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::new(stdout.lock());
+            cli::sample::sample(&plan, &mut out).and_then(|()| Ok(out.flush()?))
+        }
+        Command::Check { scene } => {
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            cli::check::check(&CheckPlan { scene }, &mut out).and_then(|()| Ok(out.flush()?))
+        }
         Command::Interp {
             mode,
             keys,

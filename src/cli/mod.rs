@@ -6,8 +6,11 @@ use std::io;
 
 use thiserror::Error;
 
+pub mod check;
 pub mod demo;
 pub mod interp;
+pub mod render;
+pub mod sample;
 
 pub use interp::{InterpPlan, TableFormat, interp, lecture_keys, parse_key};
 
@@ -21,14 +24,23 @@ pub enum CliError {
     /// The job itself failed (a render or a write).
     #[error("{0}")]
     Failed(String),
+    /// The scene file is bad (or a value of it cannot be evaluated at some frame): do not retry.
+    #[error("{0}")]
+    Scene(#[from] crate::scene::SceneError),
+    /// Stopped by the user (Ctrl-C); nothing partial was written.
+    #[error("interrupted; frames already written are complete, the one in flight was dropped")]
+    Interrupted,
 }
 
 impl CliError {
-    /// The process exit code (DESIGN §5): 2 for bad usage, 1 for a failed job.
+    /// The process exit code (DESIGN §5): 2 for bad usage or a bad scene, 1 for a failed job,
+    /// 130 when interrupted.
     pub fn exit_code(&self) -> i32 {
         match self {
             CliError::Usage(_) => 2,
+            CliError::Scene(_) => 2,
             CliError::Io(_) | CliError::Failed(_) => 1,
+            CliError::Interrupted => 130,
         }
     }
 }

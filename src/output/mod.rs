@@ -2,4 +2,5 @@
 
 pub mod aov;
 pub mod image;
+pub mod memory;
 pub mod sequence;

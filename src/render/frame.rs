@@ -140,6 +140,11 @@ pub enum RenderError {
     BadFilter,
     #[error("ambient occlusion needs at least one sample and a positive distance")]
     BadAmbientOcclusion,
+    /// The cancel flag of [`render_cancellable`] was set before the last row started: no film.
+    ///
+    /// [`render_cancellable`]: super::renderer::render_cancellable
+    #[error("the render was interrupted")]
+    Cancelled,
 }
 
 impl RenderSettings {

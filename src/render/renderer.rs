@@ -3,6 +3,7 @@
 //! on the scene, the frame number and the settings, never on the thread count or the order in
 //! which rows are done (DESIGN §8); no reduction crosses pixels.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use glam::{Vec2, Vec3, Vec4};
@@ -63,13 +64,48 @@ fn filter_offset(filter: Filter, u: Vec2) -> Vec2 {
 
 /// Renders `frame` (whose instances name `shapes`) into a film, on the current rayon pool (run
 /// it inside `ThreadPool::install` to choose the thread count).
+///
+/// The same as [`render_cancellable`] with a flag that is never set.
+///
+/// # Errors
+///
+/// The [`RenderError`]s of [`RenderSettings::validate`] and [`Frame::validate`].
 pub fn render(
     shapes: &[Shape],
     frame: &Frame,
     settings: &RenderSettings,
 ) -> Result<(Film, RenderStats), RenderError> {
+    render_cancellable(shapes, frame, settings, &AtomicBool::new(false))
+}
+
+/// Renders as [`render`] does, stopping early when `cancel` is set (by a signal handler or
+/// another thread).
+///
+/// The flag is read (a `Relaxed` load) before the acceleration structure is built and at the
+/// start of every row, never per pixel or per ray. A row that has started when the flag is set
+/// runs to its end; rows not yet started are skipped, and the result is then
+/// [`RenderError::Cancelled`]: a film is returned only when every row was traced, so it is the
+/// film [`render`] gives, bit for bit. Setting the flag after the last row has started does not
+/// cancel. How long cancellation takes is about one row per thread.
+///
+/// The flag is only read: resetting it for the next frame is the caller's choice.
+///
+/// # Errors
+///
+/// The [`RenderError`]s of [`RenderSettings::validate`] and [`Frame::validate`] (checked
+/// first, whatever the flag), then [`RenderError::Cancelled`].
+pub fn render_cancellable(
+    shapes: &[Shape],
+    frame: &Frame,
+    settings: &RenderSettings,
+    cancel: &AtomicBool,
+) -> Result<(Film, RenderStats), RenderError> {
     settings.validate()?;
     frame.validate(shapes.len())?;
+    let cancelled = || cancel.load(Ordering::Relaxed);
+    if cancelled() {
+        return Err(RenderError::Cancelled);
+    }
     let build_start = Instant::now();
     let accel = Accel::build(shapes, &frame.instances);
     let accel_build = build_start.elapsed();
@@ -89,7 +125,11 @@ pub fn render(
     };
 
     let trace_start = Instant::now();
-    let row = |y: usize, out: &mut [Vec4], mut aux_row: Option<&mut [Aux]>| -> RayCounts {
+    // `None` when the row was skipped because the render was cancelled.
+    let row = |y: usize, out: &mut [Vec4], mut aux_row: Option<&mut [Aux]>| -> Option<RayCounts> {
+        if cancelled() {
+            return None;
+        }
         let mut counts = RayCounts::default();
         let n = settings.samples;
         let inv_n = 1.0 / n as f32;
@@ -139,26 +179,28 @@ pub fn render(
                 };
             }
         }
-        counts
+        Some(counts)
     };
 
+    // A skipped row is a `None`, on which try_reduce stops early; rows in progress finish.
+    let sum = |mut a: RayCounts, b: RayCounts| {
+        a.add(&b);
+        Some(a)
+    };
     let rays = if want_aux {
         rgba.par_chunks_mut(w)
             .zip(aux.par_chunks_mut(w))
             .enumerate()
             .map(|(y, (out, a))| row(y, out, Some(a)))
-            .reduce(RayCounts::default, |mut a, b| {
-                a.add(&b);
-                a
-            })
+            .try_reduce(RayCounts::default, sum)
     } else {
         rgba.par_chunks_mut(w)
             .enumerate()
             .map(|(y, out)| row(y, out, None))
-            .reduce(RayCounts::default, |mut a, b| {
-                a.add(&b);
-                a
-            })
+            .try_reduce(RayCounts::default, sum)
+    };
+    let Some(rays) = rays else {
+        return Err(RenderError::Cancelled);
     };
     let trace = trace_start.elapsed();
 
@@ -201,4 +243,122 @@ pub fn render(
             trace,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    use super::*;
+    use crate::render::demo::lecture_scene;
+    use crate::render::frame::Aovs;
+
+    fn settings(width: u32, height: u32) -> RenderSettings {
+        RenderSettings {
+            width,
+            height,
+            samples: 2,
+            aovs: Aovs {
+                normal: true,
+                depth: true,
+                albedo: true,
+                object: true,
+                cost: true,
+            },
+            ..RenderSettings::default()
+        }
+    }
+
+    /// A layer's name, channels and values as bits.
+    type LayerBits = (String, Vec<String>, Vec<u32>);
+
+    /// Every pixel and layer value as bits, with the layer names and channels.
+    fn bits(film: &Film) -> (Vec<[u32; 4]>, Vec<LayerBits>) {
+        let pixels = film
+            .pixels()
+            .iter()
+            .map(|p| p.to_array().map(f32::to_bits))
+            .collect();
+        let layers = film
+            .layers()
+            .iter()
+            .map(|l| {
+                let data = l.data.iter().map(|v| v.to_bits()).collect();
+                (l.name.clone(), l.channels.clone(), data)
+            })
+            .collect();
+        (pixels, layers)
+    }
+
+    #[test]
+    fn a_flag_set_before_the_call_cancels() {
+        let (shapes, frame) = lecture_scene(16.0 / 9.0);
+        let cancel = AtomicBool::new(true);
+        let result = render_cancellable(&shapes, &frame, &settings(32, 18), &cancel);
+        assert_eq!(result.unwrap_err(), RenderError::Cancelled);
+        assert_eq!(
+            RenderError::Cancelled.to_string(),
+            "the render was interrupted"
+        );
+        // The flag is only read.
+        assert!(cancel.load(Ordering::Relaxed));
+    }
+
+    #[test]
+    fn invalid_settings_are_reported_before_cancellation() {
+        let (shapes, frame) = lecture_scene(1.0);
+        let bad = RenderSettings {
+            samples: 0,
+            ..settings(8, 8)
+        };
+        let result = render_cancellable(&shapes, &frame, &bad, &AtomicBool::new(true));
+        assert_eq!(result.unwrap_err(), RenderError::BadSamples(0));
+    }
+
+    #[test]
+    fn an_unset_flag_gives_the_film_of_render_bit_for_bit() {
+        let (shapes, frame) = lecture_scene(16.0 / 9.0);
+        let s = settings(48, 27);
+        let (reference, ref_stats) = render(&shapes, &frame, &s).unwrap();
+        let cancel = AtomicBool::new(false);
+        let (film, stats) = render_cancellable(&shapes, &frame, &s, &cancel).unwrap();
+        assert_eq!((film.width(), film.height()), (48, 27));
+        assert_eq!(film.layers().len(), 5);
+        assert_eq!(bits(&film), bits(&reference));
+        assert_eq!(stats.rays, ref_stats.rays);
+        // The scene is not empty: a film of zeros would also be "equal".
+        assert!(
+            film.pixels()
+                .iter()
+                .any(|p| p.truncate().max_element() > 0.0)
+        );
+    }
+
+    #[test]
+    fn a_flag_set_during_the_render_gives_cancelled_or_the_whole_film() {
+        // One thread, many rows: the flag is set a moment after the start, so most runs stop
+        // early; either way no partial film may come back.
+        let (shapes, frame) = lecture_scene(1.0);
+        let s = RenderSettings {
+            samples: 4,
+            ..settings(160, 160)
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let reference = pool.install(|| render(&shapes, &frame, &s).unwrap().0);
+        let cancel = AtomicBool::new(false);
+        let result = std::thread::scope(|scope| {
+            scope.spawn(|| {
+                std::thread::sleep(Duration::from_millis(2));
+                cancel.store(true, Ordering::Relaxed);
+            });
+            pool.install(|| render_cancellable(&shapes, &frame, &s, &cancel))
+        });
+        match result {
+            Err(e) => assert_eq!(e, RenderError::Cancelled),
+            Ok((film, _)) => assert_eq!(bits(&film), bits(&reference)),
+        }
+    }
 }

@@ -4,8 +4,306 @@
 //! value that can move is an *animated value*: a constant, a keyframe track, or a formula of `t`
 //! (DESIGN.md §4).
 //!
-//! So far this module holds the animated values ([`value`]): their TOML forms, the compilation
-//! that validates them into samplers, and the samplers themselves. The schema of the whole file,
-//! the loader (which attaches file positions to errors) and `Scene::at(t)` follow.
+//! - [`file`]: the TOML schema as serde reads it; [`value`]: the animated values' file forms and
+//!   their compiled samplers.
+//! - [`load`]: validation of a file into an immutable [`Scene`], every error a [`Diagnostic`]
+//!   with the file, line and column ([`diagnostic`]).
+//! - [`animate`]: `Scene::at(frame)`, a pure function of the frame number: it samples every
+//!   animated value, resolves aim constraints ([`aim`]) and composes the hierarchy (forward
+//!   kinematics, `world = parent's world × translate × rotate × scale`).
+//!
+//! ```
+//! use std::path::Path;
+//! use inbetween::scene::Scene;
+//!
+//! let text = r#"
+//! [render]
+//! resolution = [64, 36]
+//! frames = [0, 23]
+//! [camera]
+//! position = [0, 1, 5]
+//! look_at = [0, 0, 0]
+//! [[objects]]
+//! name = "ball"
+//! shape = { sphere = { radius = 0.5 } }
+//! translate = "[0, abs(sin(3*t)), 0]"
+//! "#;
+//! let scene = Scene::from_text(text, Path::new("ball.toml")).unwrap();
+//! let poses = scene.poses(12).unwrap();
+//! assert_eq!(poses[0].name, "ball");
+//! assert!((poses[0].world_from_object.translation.y - (1.5f64).sin().abs()).abs() < 1e-12);
+//! let frame = scene.at(12).unwrap();
+//! assert_eq!(frame.instances.len(), 1);
+//! ```
 
+pub mod aim;
+pub mod animate;
+pub mod diagnostic;
+pub mod file;
+pub mod load;
 pub mod value;
+
+use std::path::{Path, PathBuf};
+
+use glam::{DAffine3, DQuat};
+use thiserror::Error;
+
+pub use diagnostic::{Diagnostic, FieldPath};
+
+use crate::geometry::shape::Shape;
+use crate::output::sequence::FrameRange;
+use crate::render::frame::AmbientOcclusion;
+use crate::render::material::PatternSpace;
+use value::{AnimatedRotation, AnimatedScalar, AnimatedVec3, Variables};
+
+/// The largest scene file accepted, in bytes.
+pub const MAX_SCENE_BYTES: u64 = 8 << 20;
+/// The largest number of objects in a scene.
+pub const MAX_OBJECTS: usize = 1 << 20;
+/// The largest frames per second.
+pub const MAX_FPS: f64 = 10_000.0;
+
+/// Why a scene could not be loaded, or a frame of it evaluated.
+#[derive(Debug, Error)]
+pub enum SceneError {
+    #[error("cannot read the scene file {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not a valid scene: syntax, schema or meaning.
+    #[error("{0}")]
+    Invalid(Box<Diagnostic>),
+    /// A value could not be evaluated at some frame (a formula that leaves its domain, a camera
+    /// whose up vector is parallel to its view, a material out of range): also a scene error.
+    #[error("{0}")]
+    Evaluate(Box<Diagnostic>),
+}
+
+impl SceneError {
+    /// The diagnostic, for errors at a place in the file.
+    pub fn diagnostic(&self) -> Option<&Diagnostic> {
+        match self {
+            SceneError::Invalid(d) | SceneError::Evaluate(d) => Some(d),
+            SceneError::Read { .. } => None,
+        }
+    }
+}
+
+/// The render settings of a scene (`[render]`), validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneSettings {
+    pub width: u32,
+    pub height: u32,
+    pub fps: f64,
+    pub frames: FrameRange,
+    pub samples: u32,
+    pub max_depth: u32,
+    pub seed: u64,
+    /// The output pattern (`####` for the frame number).
+    pub output: String,
+    pub exposure: f32,
+    pub ambient_occlusion: Option<AmbientOcclusion>,
+    pub transparent_background: bool,
+}
+
+/// A scene, validated and compiled: immutable; [`Scene::at`] gives the world at any frame.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub(crate) file: PathBuf,
+    pub(crate) text: String,
+    pub(crate) hash: u64,
+    pub(crate) settings: SceneSettings,
+    pub(crate) vars: Variables,
+    /// The `[variables]`, in the order of `vars.extra()`.
+    pub(crate) variables: Vec<AnimatedScalar>,
+    pub(crate) shapes: Vec<Shape>,
+    pub(crate) materials: Vec<MaterialSpec>,
+    pub(crate) lights: Vec<LightSpec>,
+    /// In file order.
+    pub(crate) objects: Vec<ObjectSpec>,
+    /// Indices into `objects`, each after its parent and its aim target.
+    pub(crate) order: Vec<usize>,
+    pub(crate) camera: CameraSpec,
+    pub(crate) background: AnimatedVec3,
+    pub(crate) ambient: AnimatedVec3,
+}
+
+/// One object's place at one frame, in f64 (what `inbetween sample` prints).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectPose {
+    pub name: String,
+    pub world_from_object: DAffine3,
+    /// The rotation of `world_from_object` when its linear part is a rotation times a positive
+    /// scale along the object's axes (no shear): the interpolation core's quaternion (sign
+    /// included) where the hierarchy lets it through unchanged. `None` otherwise, as for a
+    /// `matrix-lerp` track between its keys.
+    pub rotation: Option<DQuat>,
+}
+
+impl Scene {
+    /// The file the scene was read from (or named by [`Scene::from_text`]).
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
+    /// A 64-bit FNV-1a hash of the scene file's bytes, as 16 hex digits: which version of the
+    /// file a frame was rendered from (a change detector, not a cryptographic digest).
+    pub fn hash_hex(&self) -> String {
+        format!("{:016x}", self.hash)
+    }
+
+    pub fn settings(&self) -> &SceneSettings {
+        &self.settings
+    }
+
+    /// The shapes the frames' instances name (built once: meshes carry their BVH).
+    pub fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+
+    /// The objects' names, in file order.
+    pub fn object_names(&self) -> impl Iterator<Item = &str> {
+        self.objects.iter().map(|o| o.name.as_str())
+    }
+
+    pub fn object_count(&self) -> usize {
+        self.objects.len()
+    }
+
+    pub fn light_count(&self) -> usize {
+        self.lights.len()
+    }
+
+    /// The names of the named materials (not the default one objects without a material get).
+    pub fn material_names(&self) -> impl Iterator<Item = &str> {
+        self.materials
+            .iter()
+            .filter(|m| !m.implicit)
+            .map(|m| m.name.as_str())
+    }
+
+    /// The time of frame `frame`, `frame / fps` seconds.
+    pub fn time_of(&self, frame: u64) -> f64 {
+        crate::output::sequence::frame_time(frame, self.settings.fps)
+    }
+}
+
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// How an object (or the camera) is turned.
+#[derive(Debug, Clone)]
+pub(crate) enum RotationSpec {
+    Rotation(AnimatedRotation),
+    Aim {
+        target: AimSpec,
+        up: AnimatedVec3,
+        path: FieldPath,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub(crate) enum AimSpec {
+    /// A point in world space.
+    Point(AnimatedVec3),
+    /// An object's origin (index into `objects`).
+    Object(usize),
+    /// The direction of motion of the object's own `translate`.
+    AlongPath,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct ObjectSpec {
+    pub name: String,
+    pub shape: Option<u32>,
+    pub material: u32,
+    pub parent: Option<usize>,
+    pub translate: Option<AnimatedVec3>,
+    pub rotate: RotationSpec,
+    pub scale: Option<AnimatedVec3>,
+    pub visible: bool,
+    pub path: FieldPath,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) enum ProjectionSpec {
+    Perspective { fov_deg: AnimatedScalar },
+    Orthographic { height: AnimatedScalar },
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct CameraSpec {
+    pub parent: Option<usize>,
+    pub position: AnimatedVec3,
+    pub rotate: RotationSpec,
+    pub up: AnimatedVec3,
+    pub projection: ProjectionSpec,
+    pub aperture: Option<AnimatedScalar>,
+    pub focus_distance: Option<AnimatedScalar>,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) enum PatternKind {
+    Checker { space: PatternSpace },
+    Stripes { space: PatternSpace, axis: u8 },
+    Grid { width: AnimatedScalar },
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct PatternSpec {
+    pub kind: PatternKind,
+    pub scale: AnimatedScalar,
+    pub other: AnimatedVec3,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct MaterialSpec {
+    pub name: String,
+    /// The default material of objects that name none.
+    pub implicit: bool,
+    pub albedo: AnimatedVec3,
+    pub pattern: Option<PatternSpec>,
+    pub specular: AnimatedScalar,
+    pub shininess: AnimatedScalar,
+    pub mirror: AnimatedScalar,
+    pub mirror_tint: AnimatedVec3,
+    pub transmission: AnimatedScalar,
+    pub ior: AnimatedScalar,
+    pub emission: AnimatedVec3,
+    pub path: FieldPath,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) enum LightKindSpec {
+    Point {
+        position: AnimatedVec3,
+        intensity: AnimatedVec3,
+    },
+    Directional {
+        direction: AnimatedVec3,
+        irradiance: AnimatedVec3,
+    },
+    Sphere {
+        position: AnimatedVec3,
+        radius: AnimatedScalar,
+        intensity: AnimatedVec3,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct LightSpec {
+    pub kind: LightKindSpec,
+    pub parent: Option<usize>,
+    pub path: FieldPath,
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,7 +1,9 @@
 //! EXR files: films to single-part scan-line EXRs of linear half or float samples, with the AOV
-//! layers as `<layer>.<channel>` channels in a recorded order, and EXR files back to films.
+//! layers as `<layer>.<channel>` channels in a recorded order and the metadata as string
+//! attributes, and EXR files back to films and metadata.
 
-use std::io::Cursor;
+use std::fs::File;
+use std::io::{BufReader, Cursor};
 use std::path::Path;
 
 use exr::prelude::{
@@ -11,7 +13,9 @@ use exr::prelude::{
 use glam::Vec4;
 
 use super::atomic::write_atomically;
-use super::{ImageError, check_layers, check_pixels, check_read_size};
+use super::exr_header::{read_first_header, reorder_last_attributes};
+use super::metadata::Metadata;
+use super::{ImageError, check_layers, check_pixels, check_read_size, io_error};
 use crate::render::film::Film;
 
 /// Name of the EXR header attribute (a text vector) in which [`write_exr`] records the AOV
@@ -57,7 +61,8 @@ impl Default for ExrOptions {
 /// smaller than RLE and cheaper than PIZ to decode; the timing test compares them.
 pub const EXR_COMPRESSION: Compression = Compression::ZIP16;
 
-/// Writes `film` to `path` as a single-part scan-line EXR, atomically (module docs).
+/// Writes `film` to `path` as a single-part scan-line EXR, atomically (module docs), without
+/// metadata: the same as [`write_exr_with_metadata`] with an empty [`Metadata`].
 ///
 /// Channels `R`, `G`, `B`, `A` hold the film's linear premultiplied RGBA; with
 /// `options.layers`, each AOV channel is a channel `<layer>.<channel>` (e.g. `albedo.R`,
@@ -71,6 +76,25 @@ pub const EXR_COMPRESSION: Compression = Compression::ZIP16;
 /// layer whose public fields were left inconsistent): nothing is written. Then the file errors
 /// of an atomic write: [`ImageError::MissingFolder`], [`ImageError::Io`].
 pub fn write_exr(film: &Film, path: &Path, options: &ExrOptions) -> Result<(), ImageError> {
+    write_exr_with_metadata(film, path, options, &Metadata::new())
+}
+
+/// Writes `film` to `path` as [`write_exr`] does, with `metadata` as header attributes of type
+/// `string`, one per pair: the key as the attribute's name, the value as its text, both in
+/// UTF-8. They come last in the header, after the layer order attribute, in the metadata's
+/// order (the exr crate alone would write them in a different order on every run). With empty
+/// metadata the bytes are exactly [`write_exr`]'s; the same film, options and metadata give the
+/// same bytes. [`read_exr_metadata`] reads the pairs back.
+///
+/// # Errors
+///
+/// As [`write_exr`].
+pub fn write_exr_with_metadata(
+    film: &Film,
+    path: &Path,
+    options: &ExrOptions,
+    metadata: &Metadata,
+) -> Result<(), ImageError> {
     check_pixels(film, path)?;
     if options.layers {
         film.validate_layers().map_err(|source| ImageError::Film {
@@ -79,7 +103,7 @@ pub fn write_exr(film: &Film, path: &Path, options: &ExrOptions) -> Result<(), I
         })?;
         check_layers(film, path)?;
     }
-    let bytes = encode_exr(film, options).map_err(|source| ImageError::Exr {
+    let bytes = encode_exr(film, options, metadata).map_err(|source| ImageError::Exr {
         path: path.to_path_buf(),
         source,
     })?;
@@ -105,7 +129,11 @@ fn exr_text(name: &str) -> Text {
     Text::new_or_panic(name)
 }
 
-pub(super) fn encode_exr(film: &Film, options: &ExrOptions) -> exr::error::Result<Vec<u8>> {
+pub(super) fn encode_exr(
+    film: &Film,
+    options: &ExrOptions,
+    metadata: &Metadata,
+) -> exr::error::Result<Vec<u8>> {
     let size = (film.width() as usize, film.height() as usize);
     let pixels = film.pixels();
     let mut channels: Vec<AnyChannel<FlatSamples>> = ["R", "G", "B", "A"]
@@ -144,6 +172,24 @@ pub(super) fn encode_exr(film: &Film, options: &ExrOptions) -> exr::error::Resul
             AttributeValue::TextVector(order),
         );
     }
+    // Metadata keys never collide with the layer order attribute nor a standard attribute
+    // (Metadata::insert refuses those names).
+    for (key, value) in metadata {
+        attributes.other.insert(
+            Text::from_slice_unchecked(key.as_bytes()),
+            AttributeValue::Text(Text::from_slice_unchecked(value.as_bytes())),
+        );
+    }
+    // The exr crate writes `other` last, in its HashMap's order, which changes from run to run
+    // when there are several: put them in a fixed order afterwards.
+    let mut fixed_order: Vec<&[u8]> = Vec::new();
+    if attributes
+        .other
+        .contains_key(&exr_text(EXR_LAYER_ORDER_ATTRIBUTE))
+    {
+        fixed_order.push(EXR_LAYER_ORDER_ATTRIBUTE.as_bytes());
+    }
+    fixed_order.extend(metadata.iter().map(|(key, _)| key.as_bytes()));
     let encoding = Encoding {
         compression: EXR_COMPRESSION,
         blocks: Blocks::ScanLines,
@@ -162,7 +208,11 @@ pub(super) fn encode_exr(film: &Film, options: &ExrOptions) -> exr::error::Resul
     // Sequential compression: the exr crate would otherwise build a thread pool of every core
     // for each file, ignoring the render's thread count (see the timing test for the cost).
     image.write().non_parallel().to_buffered(&mut bytes)?;
-    Ok(bytes.into_inner())
+    let bytes = bytes.into_inner();
+    if fixed_order.len() < 2 {
+        return Ok(bytes);
+    }
+    reorder_last_attributes(&bytes, &fixed_order)
 }
 
 /// Rank of a channel name within a layer when the file does not record the order: R, G, B, A
@@ -316,4 +366,68 @@ pub fn read_exr(path: &Path) -> Result<Film, ImageError> {
         }
     }
     Ok(film)
+}
+
+/// Reads the custom string attributes of an EXR's first header as metadata, in file order: the
+/// pairs [`write_exr_with_metadata`] wrote, in their order.
+///
+/// Taken: attributes of type `string` whose names are not standard EXR attributes (`owner`,
+/// `comments`, `software`, ...). Names and values are decoded as UTF-8, or as Latin-1 when they
+/// are not valid UTF-8 (the exr crate's own convention for text). Pairs are taken as
+/// [`Metadata::insert`] would take them in file order; pairs it refuses are skipped. Only the
+/// header is read: this does not check the pixels ([`verify_image`] does). Of a multi-part
+/// file, only the first part's header is read.
+///
+/// # Errors
+///
+/// [`ImageError::Io`] when the file cannot be opened, [`ImageError::Exr`] when it is not an EXR
+/// or its header is malformed or truncated.
+///
+/// [`verify_image`]: super::verify_image
+pub fn read_exr_metadata(path: &Path) -> Result<Metadata, ImageError> {
+    let file = File::open(path).map_err(io_error(path, "cannot open the file"))?;
+    let header = read_first_header(BufReader::new(file)).map_err(|source| ImageError::Exr {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = |bytes: &[u8]| match std::str::from_utf8(bytes) {
+        Ok(s) => s.to_owned(),
+        Err(_) => bytes.iter().map(|&b| char::from(b)).collect(),
+    };
+    let mut metadata = Metadata::new();
+    for attribute in header.attributes {
+        if attribute.type_name == b"string" {
+            // Standard names (and the layer order's) are refused by insert: skipped.
+            let _ = metadata.insert(text(&attribute.name), text(&attribute.value));
+        }
+    }
+    Ok(metadata)
+}
+
+/// Decodes a whole EXR (every part, every resolution level, every block), pedantically: a
+/// missing or malformed block is an error.
+pub(super) fn verify_exr(path: &Path) -> Result<(), ImageError> {
+    let exr_error = |source| ImageError::Exr {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io_error(path, "cannot open the file"))?;
+    // Sizes first, from the headers alone, as in read_exr.
+    let meta =
+        exr::meta::MetaData::read_from_buffered(BufReader::new(file), true).map_err(exr_error)?;
+    for header in &meta.headers {
+        check_read_size(path, header.layer_size.0, header.layer_size.1)?;
+    }
+    let file = File::open(path).map_err(io_error(path, "cannot open the file"))?;
+    exr::prelude::read()
+        .no_deep_data()
+        .all_resolution_levels()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .pedantic()
+        .non_parallel()
+        .from_buffered(BufReader::new(file))
+        .map_err(exr_error)?;
+    Ok(())
 }

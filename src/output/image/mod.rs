@@ -25,6 +25,14 @@
 //! a film in the same convention (linear, premultiplied), take values as they are in the file
 //! (non-finite ones included: judging them is the caller's job) and refuse images larger than
 //! [`MAX_DIMENSION`] on a side before decoding them.
+//!
+//! **Metadata** ([`Metadata`]): ordered (key, value) text pairs per frame, written by
+//! [`write_png_with_metadata`] (`tEXt`/`iTXt` chunks) and [`write_exr_with_metadata`] (string
+//! attributes), atomically and deterministically like the pixels, and read back by
+//! [`read_png_metadata`] and [`read_exr_metadata`] without decoding the pixels.
+//!
+//! **Completeness** ([`verify_image`]): a full decode of a PNG or EXR, which fails on a
+//! truncated or corrupt file; `--skip-existing` skips the frames whose file passes it.
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -36,14 +44,24 @@ use crate::render::film::{Film, FilmError, MAX_DIMENSION};
 
 mod atomic;
 mod exr;
+mod exr_header;
+mod metadata;
 mod png;
 mod srgb;
+mod verify;
 
 pub use self::exr::{
-    EXR_COMPRESSION, EXR_LAYER_ORDER_ATTRIBUTE, ExrOptions, ExrPrecision, read_exr, write_exr,
+    EXR_COMPRESSION, EXR_LAYER_ORDER_ATTRIBUTE, ExrOptions, ExrPrecision, read_exr,
+    read_exr_metadata, write_exr, write_exr_with_metadata,
 };
-pub use png::{PngDepth, PngOptions, read_png, write_png};
+pub use self::png::{
+    PngDepth, PngOptions, read_png, read_png_metadata, write_png, write_png_with_metadata,
+};
+pub use metadata::{
+    MAX_METADATA_KEY_CHARS, MAX_METADATA_VALUE_BYTES, Metadata, MetadataError, check_key,
+};
 pub use srgb::{srgb_decode, srgb_encode};
+pub use verify::verify_image;
 
 /// The largest exposure, in stops, either way. `2^64` already maps any sensible radiance to
 /// white or black; the limit keeps `2^exposure` finite and non-zero.

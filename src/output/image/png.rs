@@ -1,15 +1,19 @@
 //! PNG files: films to 8- or 16-bit sRGB codes through exposure, clamping and the sRGB curve
-//! (with a table for the 8-bit codes), and PNG files back to linear premultiplied films.
+//! (with a table for the 8-bit codes), with text chunks for the metadata, and PNG files back to
+//! linear premultiplied films and metadata.
 
 use std::fs::File;
-use std::io::BufReader;
+use std::io::{BufRead, BufReader};
 use std::path::Path;
 
-use ::image::codecs::png::{CompressionType, FilterType, PngDecoder, PngEncoder};
-use ::image::{DynamicImage, ImageDecoder, ImageEncoder, Limits};
+use ::image::codecs::png::PngDecoder;
+use ::image::error::{DecodingError, EncodingError, ImageFormatHint};
+use ::image::{DynamicImage, ImageDecoder, ImageFormat, Limits};
+use ::png::text_metadata::{ITXtChunk, TEXtChunk};
 use glam::Vec4;
 
 use super::atomic::write_atomically;
+use super::metadata::{Metadata, is_latin1};
 use super::srgb::{srgb_decode, srgb_encode};
 use super::{ImageError, MAX_EXPOSURE, check_pixels, check_read_size, io_error};
 use crate::render::film::Film;
@@ -48,18 +52,39 @@ impl Default for PngOptions {
     }
 }
 
-/// Writes `film` to `path` as a PNG, atomically (module docs).
+/// Writes `film` to `path` as a PNG, atomically (module docs), without metadata: the same as
+/// [`write_png_with_metadata`] with an empty [`Metadata`].
 ///
 /// Per colour channel: `v * 2^exposure`, clamped to [0, 1], [`srgb_encode`]d, times 255 or
 /// 65535, rounded to the nearest integer. Alpha (with `options.alpha`): clamped to [0, 1],
 /// times 255 or 65535, rounded; the colour is divided by it first (where it is 0 the colour is
-/// written as 0). The PNG carries no colour-space chunk; viewers assume sRGB.
+/// written as 0). The PNG carries no colour-space chunk; viewers assume sRGB. The same film and
+/// options give the same bytes.
 ///
 /// # Errors
 ///
 /// [`ImageError::BadExposure`], [`ImageError::NonFinitePixel`] (nothing is written), and the
 /// file errors of an atomic write: [`ImageError::MissingFolder`], [`ImageError::Io`].
 pub fn write_png(film: &Film, path: &Path, options: &PngOptions) -> Result<(), ImageError> {
+    write_png_with_metadata(film, path, options, &Metadata::new())
+}
+
+/// Writes `film` to `path` as a PNG, atomically, with `metadata` as text chunks: pixels as
+/// [`write_png`] encodes them, and one chunk per pair, in the metadata's order, between the
+/// header and the image data. A pair whose value is Latin-1 is a `tEXt` chunk (the form every
+/// tool reads), any other an uncompressed `iTXt` chunk (UTF-8, empty language tag and
+/// translated keyword). With empty metadata the bytes are exactly [`write_png`]'s; the same
+/// film, options and metadata give the same bytes. [`read_png_metadata`] reads the pairs back.
+///
+/// # Errors
+///
+/// As [`write_png`].
+pub fn write_png_with_metadata(
+    film: &Film,
+    path: &Path,
+    options: &PngOptions,
+    metadata: &Metadata,
+) -> Result<(), ImageError> {
     if !options.exposure.is_finite() || options.exposure.abs() > MAX_EXPOSURE {
         return Err(ImageError::BadExposure {
             path: path.to_path_buf(),
@@ -67,7 +92,7 @@ pub fn write_png(film: &Film, path: &Path, options: &PngOptions) -> Result<(), I
         });
     }
     check_pixels(film, path)?;
-    let bytes = encode_png(film, options).map_err(|source| ImageError::Png {
+    let bytes = encode_png(film, options, metadata).map_err(|source| ImageError::Png {
         path: path.to_path_buf(),
         source,
     })?;
@@ -163,11 +188,12 @@ fn encode_alpha(a: f32, max: f32) -> u32 {
 pub(super) fn encode_png(
     film: &Film,
     options: &PngOptions,
+    metadata: &Metadata,
 ) -> Result<Vec<u8>, ::image::ImageError> {
     let scale = options.exposure.exp2();
     let channels = if options.alpha { 4 } else { 3 };
     let pixels = film.pixels();
-    let (raw, color) = match options.bit_depth {
+    let raw = match options.bit_depth {
         PngDepth::Eight => {
             let mut raw = Vec::with_capacity(pixels.len() * channels);
             for &p in pixels {
@@ -180,40 +206,76 @@ pub(super) fn encode_png(
                     raw.push(encode_alpha(a, 255.0) as u8);
                 }
             }
-            let color = if options.alpha {
-                ::image::ExtendedColorType::Rgba8
-            } else {
-                ::image::ExtendedColorType::Rgb8
-            };
-            (raw, color)
+            raw
         }
         PngDepth::Sixteen => {
-            // The encoder takes 16-bit samples in native byte order.
+            // PNG stores 16-bit samples big-endian.
             let mut raw = Vec::with_capacity(pixels.len() * channels * 2);
             for &p in pixels {
                 let (rgb, a) = straight(p, options.alpha);
                 let rgb = rgb * scale;
                 for v in [rgb.x, rgb.y, rgb.z] {
-                    raw.extend_from_slice(&(encode_channel(v, 65535.0) as u16).to_ne_bytes());
+                    raw.extend_from_slice(&(encode_channel(v, 65535.0) as u16).to_be_bytes());
                 }
                 if options.alpha {
-                    raw.extend_from_slice(&(encode_alpha(a, 65535.0) as u16).to_ne_bytes());
+                    raw.extend_from_slice(&(encode_alpha(a, 65535.0) as u16).to_be_bytes());
                 }
             }
-            let color = if options.alpha {
-                ::image::ExtendedColorType::Rgba16
-            } else {
-                ::image::ExtendedColorType::Rgb16
-            };
-            (raw, color)
+            raw
         }
     };
     let mut bytes = Vec::new();
-    // Fast deflate with adaptive filtering: a few percent larger than the default level and
-    // several times faster (see the timing test).
-    PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Adaptive)
-        .write_image(&raw, film.width(), film.height(), color)?;
+    // The png crate directly, configured as the image crate's PngEncoder configures it for
+    // `new_with_quality(CompressionType::Fast, FilterType::Adaptive)` (which the writer used
+    // before metadata, and which cannot write text chunks): the same bytes without metadata
+    // (tested against it). Fast deflate with adaptive filtering is a few percent larger than
+    // the default level and several times faster (see the timing test).
+    let mut encoder = ::png::Encoder::new(&mut bytes, film.width(), film.height());
+    encoder.set_color(if options.alpha {
+        ::png::ColorType::Rgba
+    } else {
+        ::png::ColorType::Rgb
+    });
+    encoder.set_depth(match options.bit_depth {
+        PngDepth::Eight => ::png::BitDepth::Eight,
+        PngDepth::Sixteen => ::png::BitDepth::Sixteen,
+    });
+    encoder.set_compression(::png::Compression::Fast);
+    encoder.set_filter(::png::Filter::Adaptive);
+    let mut writer = encoder.write_header().map_err(png_encoding_error)?;
+    for (key, value) in metadata {
+        let written = if is_latin1(value) {
+            writer.write_text_chunk(&TEXtChunk::new(key, value))
+        } else {
+            writer.write_text_chunk(&ITXtChunk::new(key, value))
+        };
+        written.map_err(png_encoding_error)?;
+    }
+    writer.write_image_data(&raw).map_err(png_encoding_error)?;
+    writer.finish().map_err(png_encoding_error)?;
     Ok(bytes)
+}
+
+/// The png crate's encoding error as the image crate's, which [`ImageError::Png`] carries.
+fn png_encoding_error(error: ::png::EncodingError) -> ::image::ImageError {
+    match error {
+        ::png::EncodingError::IoError(e) => ::image::ImageError::IoError(e),
+        e => ::image::ImageError::Encoding(EncodingError::new(
+            ImageFormatHint::Exact(ImageFormat::Png),
+            e,
+        )),
+    }
+}
+
+/// The png crate's decoding error as the image crate's, which [`ImageError::Png`] carries.
+fn png_decoding_error(error: ::png::DecodingError) -> ::image::ImageError {
+    match error {
+        ::png::DecodingError::IoError(e) => ::image::ImageError::IoError(e),
+        e => ::image::ImageError::Decoding(DecodingError::new(
+            ImageFormatHint::Exact(ImageFormat::Png),
+            e,
+        )),
+    }
 }
 
 /// Reads a PNG (8- or 16-bit; grey, grey+alpha, RGB or RGBA; palette images expanded) into a
@@ -278,4 +340,139 @@ pub fn read_png(path: &Path) -> Result<Film, ImageError> {
         path: path.to_path_buf(),
         source,
     })
+}
+
+/// The kinds of PNG text chunk, in the order the file holds them.
+#[derive(Clone, Copy)]
+enum TextKind {
+    Latin1,
+    CompressedLatin1,
+    Utf8,
+}
+
+/// Reads the text chunks of a PNG (`tEXt`, `zTXt` and `iTXt`, wherever they are in the file)
+/// as metadata, in file order: the pairs [`write_png_with_metadata`] wrote, in their order.
+///
+/// Pairs are taken as [`Metadata::insert`] would take them in file order: a key seen again
+/// replaces the earlier value in place, and pairs it refuses (keywords that are not valid keys,
+/// from other software) are skipped. So are text chunks the PNG decoder rejects (bad CRC, bad
+/// encoding, compressed text that does not inflate to at most 2 MiB), as viewers skip them.
+/// The image data is skipped, not decoded: this does not check the pixels ([`verify_image`]
+/// does).
+///
+/// # Errors
+///
+/// [`ImageError::Io`] when the file cannot be opened or read, [`ImageError::Png`] when it is
+/// not a PNG, a critical chunk's CRC is wrong (the image data's included) or it ends before
+/// its `IEND` chunk.
+///
+/// [`verify_image`]: super::verify_image
+pub fn read_png_metadata(path: &Path) -> Result<Metadata, ImageError> {
+    let png_error = |source| ImageError::Png {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io_error(path, "cannot open the file"))?;
+    let mut input = BufReader::with_capacity(1 << 16, file);
+    let mut decoder = ::png::StreamingDecoder::new();
+    let mut order = Vec::new();
+    loop {
+        let buf = input
+            .fill_buf()
+            .map_err(io_error(path, "cannot read the file"))?;
+        if buf.is_empty() {
+            let eof = std::io::Error::new(
+                std::io::ErrorKind::UnexpectedEof,
+                "the file ends before its IEND chunk",
+            );
+            return Err(png_error(png_decoding_error(eof.into())));
+        }
+        // No image buffer: the decoder skips the image data without inflating it.
+        let (consumed, decoded) = decoder
+            .update(buf, None)
+            .map_err(|e| png_error(png_decoding_error(e)))?;
+        input.consume(consumed);
+        if let ::png::Decoded::ChunkComplete(kind) = decoded {
+            match kind {
+                ::png::chunk::tEXt => order.push(TextKind::Latin1),
+                ::png::chunk::zTXt => order.push(TextKind::CompressedLatin1),
+                ::png::chunk::iTXt => order.push(TextKind::Utf8),
+                ::png::chunk::IEND => break,
+                _ => {}
+            }
+        }
+    }
+    let mut metadata = Metadata::new();
+    let Some(info) = decoder.info() else {
+        return Ok(metadata); // unreachable: IEND comes after IHDR
+    };
+    // Each completed text chunk appended one entry to its kind's list (a rejected one is a
+    // `BadAncillaryChunk` instead), so the kinds in file order interleave the lists exactly.
+    let mut latin1 = info.uncompressed_latin1_text.iter();
+    let mut compressed = info.compressed_latin1_text.iter();
+    let mut utf8 = info.utf8_text.iter();
+    for kind in order {
+        let pair = match kind {
+            TextKind::Latin1 => latin1
+                .next()
+                .map(|c| Some((c.keyword.clone(), c.text.clone()))),
+            TextKind::CompressedLatin1 => compressed.next().map(|c| {
+                let mut c = c.clone();
+                c.decompress_text().ok()?;
+                Some((c.keyword.clone(), c.get_text().ok()?))
+            }),
+            TextKind::Utf8 => utf8.next().map(|c| {
+                let mut c = c.clone();
+                c.decompress_text().ok()?;
+                Some((c.keyword.clone(), c.get_text().ok()?))
+            }),
+        };
+        if let Some(Some((key, value))) = pair {
+            let _ = metadata.insert(key, value); // refused pairs are skipped (docs)
+        }
+    }
+    Ok(metadata)
+}
+
+/// Decodes a whole PNG through its `IEND` chunk, checking every chunk's CRC and the image
+/// data's Adler-32; the pixels are discarded.
+pub(super) fn verify_png(path: &Path) -> Result<(), ImageError> {
+    let png_error = |source| ImageError::Png {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io_error(path, "cannot open the file"))?;
+    // Every checksum, and a bad CRC fails even in an ancillary chunk (the decoder's defaults
+    // skip the Adler-32 and ancillary chunks with a bad CRC). The size is checked against
+    // MAX_DIMENSION before the image buffer is allocated, so the decoder's own memory limit is
+    // lifted, as in read_png.
+    let mut checks = ::png::DecodeOptions::default();
+    checks.set_ignore_checksums(false);
+    checks.set_skip_ancillary_crc_failures(false);
+    let mut decoder = ::png::Decoder::new_with_options(BufReader::new(file), checks);
+    decoder.set_limits(::png::Limits { bytes: usize::MAX });
+    let (width, height) = {
+        let info = decoder
+            .read_header_info()
+            .map_err(|e| png_error(png_decoding_error(e)))?;
+        (info.width, info.height)
+    };
+    check_read_size(path, width as usize, height as usize)?;
+    let mut reader = decoder
+        .read_info()
+        .map_err(|e| png_error(png_decoding_error(e)))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| ImageError::Unsupported {
+            path: path.to_path_buf(),
+            message: format!("image size {width}x{height} does not fit in memory"),
+        })?;
+    let mut buf = vec![0u8; size];
+    reader
+        .next_frame(&mut buf)
+        .map_err(|e| png_error(png_decoding_error(e)))?;
+    reader
+        .finish()
+        .map_err(|e| png_error(png_decoding_error(e)))?;
+    Ok(())
 }

@@ -15,9 +15,11 @@ use crate::render::film::Film;
 
 mod atomic;
 mod exr;
+mod metadata;
 mod png;
 mod srgb;
 mod timing;
+mod verify;
 
 /// A fresh folder under the system's temporary folder, removed when dropped.
 struct TestDir(PathBuf);

@@ -87,11 +87,11 @@ fn timing_1280x720() {
         kib(&exrf)
     );
     let ms = mean_ms(5, &mut || {
-        drop(encode_png(&film, &PngOptions::default()).unwrap())
+        drop(encode_png(&film, &PngOptions::default(), &Metadata::new()).unwrap())
     });
     println!("  of which encoding 8-bit  {ms:6.1} ms (the rest: file, fsync, rename)");
     let ms = mean_ms(5, &mut || {
-        drop(encode_exr(&film, &ExrOptions::default()).unwrap())
+        drop(encode_exr(&film, &ExrOptions::default(), &Metadata::new()).unwrap())
     });
     println!("  of which encoding half   {ms:6.1} ms");
     let ms = mean_ms(5, &mut || drop(read_png(&png).unwrap()));

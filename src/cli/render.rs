@@ -1,0 +1,377 @@
+//! `inbetween render`: renders a scene's frames to its output pattern (DESIGN.md §5, §6).
+//!
+//! The frame list is the scene's range, narrowed by `--frames` and then by `--shard I/N`
+//! (contiguous blocks, so that a Slurm array or a Kubernetes Indexed Job passes its index).
+//! Each frame is evaluated (`Scene::at`), rendered on a pool of `--threads` workers and written
+//! atomically (a temporary file in the same folder, then a rename) with its provenance in the
+//! file's metadata: the scene's hash, the frame, the settings, the program version. A frame's
+//! pixels depend only on the scene, the frame number and the settings, so shards run as
+//! separate processes give the same bytes as one process, and `--skip-existing` (which skips
+//! frames whose files exist and decode) resumes a killed render with the same result as an
+//! uninterrupted one.
+//!
+//! Interruption: the caller's `cancel` flag (set by Ctrl-C in the binary) is checked between
+//! rows; the frame in flight is dropped, nothing partial is written, and the command returns
+//! [`CliError::Interrupted`] (exit code 130). A frame that fails (a write error, a non-finite
+//! pixel) does not stop the others; the command then fails with exit code 1 naming them.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use super::CliError;
+use crate::output::image::{
+    ExrOptions, ExrPrecision, ImageError, Metadata, PngOptions, verify_image,
+    write_exr_with_metadata, write_png_with_metadata,
+};
+use crate::output::memory::peak_memory_bytes;
+use crate::output::sequence::{OutputPattern, Shard, parse_frames};
+use crate::render::frame::{RenderError, RenderSettings};
+use crate::render::renderer::render_cancellable;
+use crate::scene::{Scene, SceneError};
+
+/// The scene shipped inside the binary: what `inbetween render` renders without a scene file.
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/lecture.toml");
+/// The name the built-in scene goes by in messages.
+pub const DEFAULT_SCENE_NAME: &str = "scenes/lecture.toml";
+
+/// Where the scene comes from.
+#[derive(Debug, Clone)]
+pub enum SceneSource {
+    File(PathBuf),
+    /// [`DEFAULT_SCENE`].
+    BuiltIn,
+}
+
+/// Which files each frame gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Formats {
+    pub png: bool,
+    pub exr: bool,
+}
+
+/// What `inbetween render` does; `None` fields take the scene's own settings.
+#[derive(Debug, Clone)]
+pub struct RenderPlan {
+    pub scene: SceneSource,
+    pub frames: Option<String>,
+    pub shard: Option<Shard>,
+    /// An output pattern with `#`s, or a folder (frames go to `FOLDER/frame_####.png`).
+    pub out: Option<String>,
+    pub resolution: Option<(u32, u32)>,
+    pub samples: Option<u32>,
+    pub threads: Option<usize>,
+    /// Default: from the output pattern's extension.
+    pub formats: Option<Formats>,
+    pub skip_existing: bool,
+    /// A quarter of the resolution on each side, one sample per pixel.
+    pub preview: bool,
+    pub stats: bool,
+    /// Draw a progress bar (on a terminal) instead of a line per frame.
+    pub progress: bool,
+}
+
+impl RenderPlan {
+    /// A plan that renders `scene` with its own settings.
+    pub fn new(scene: SceneSource) -> Self {
+        Self {
+            scene,
+            frames: None,
+            shard: None,
+            out: None,
+            resolution: None,
+            samples: None,
+            threads: None,
+            formats: None,
+            skip_existing: false,
+            preview: false,
+            stats: false,
+            progress: false,
+        }
+    }
+}
+
+/// Loads the plan's scene.
+pub fn load_scene(source: &SceneSource) -> Result<Scene, SceneError> {
+    match source {
+        SceneSource::File(p) => Scene::load(p),
+        SceneSource::BuiltIn => Scene::from_text(DEFAULT_SCENE, Path::new(DEFAULT_SCENE_NAME)),
+    }
+}
+
+/// One frame's files.
+struct Outputs {
+    png: Option<PathBuf>,
+    exr: Option<PathBuf>,
+}
+
+impl Outputs {
+    fn paths(&self) -> impl Iterator<Item = &PathBuf> {
+        self.png.iter().chain(self.exr.iter())
+    }
+}
+
+/// Renders the plan's frames; reports each frame (or a progress bar) and a summary to `out`.
+pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Result<(), CliError> {
+    let scene = load_scene(&plan.scene)?;
+    let s = scene.settings().clone();
+
+    // Which frames, which files.
+    let mut frames = match &plan.frames {
+        Some(spec) => {
+            parse_frames(spec, s.frames).map_err(|e| CliError::Usage(format!("--frames: {e}")))?
+        }
+        None => s.frames.all(),
+    };
+    if let Some(shard) = plan.shard {
+        frames = shard.select(&frames).to_vec();
+    }
+    let pattern_text = match &plan.out {
+        Some(o) if o.contains('#') => o.clone(),
+        Some(folder) => Path::new(folder)
+            .join("frame_####.png")
+            .to_string_lossy()
+            .into_owned(),
+        None => s.output.clone(),
+    };
+    let pattern =
+        OutputPattern::parse(&pattern_text).map_err(|e| CliError::Usage(format!("--out: {e}")))?;
+    let formats = plan.formats.unwrap_or_else(|| {
+        let exr = Path::new(&pattern_text)
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+        Formats { png: !exr, exr }
+    });
+    let outputs = |frame: u64| Outputs {
+        png: formats
+            .png
+            .then(|| pattern.path_with_extension(frame, "png")),
+        exr: formats
+            .exr
+            .then(|| pattern.path_with_extension(frame, "exr")),
+    };
+
+    // How to render.
+    let (mut width, mut height) = plan.resolution.unwrap_or((s.width, s.height));
+    let mut samples = plan.samples.unwrap_or(s.samples);
+    if plan.preview {
+        width = (width / 4).max(1);
+        height = (height / 4).max(1);
+        samples = 1;
+    }
+    let base = RenderSettings {
+        width,
+        height,
+        samples,
+        ..scene.render_settings(0)
+    };
+    base.validate()
+        .map_err(|e| CliError::Usage(e.to_string()))?;
+    if plan.threads == Some(0) {
+        return Err(CliError::Usage("--threads must be at least 1".into()));
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = plan.threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder
+        .build()
+        .map_err(|e| CliError::Failed(format!("cannot start threads: {e}")))?;
+
+    // Every frame is evaluated before the first is rendered: a bad value at frame 90 is found
+    // in milliseconds, not after an hour of rendering.
+    let aspect = width as f32 / height as f32;
+    for &frame in &frames {
+        scene.at_aspect(frame, aspect)?;
+    }
+    // The output folders, so that an unwritable path fails before any work.
+    if let Some(&first) = frames.first() {
+        for p in outputs(first).paths() {
+            if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(|e| {
+                    CliError::Failed(format!(
+                        "cannot create the output folder {}: {e}",
+                        dir.display()
+                    ))
+                })?;
+            }
+        }
+    }
+
+    let settings_text = format!(
+        "{width}x{height} samples={samples} max_depth={} seed={} exposure={}",
+        base.max_depth, s.seed, s.exposure
+    );
+    let scene_name = match &plan.scene {
+        SceneSource::File(p) => p.display().to_string(),
+        SceneSource::BuiltIn => DEFAULT_SCENE_NAME.to_owned(),
+    };
+    let bar = (plan.progress && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new(frames.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} frames, eta {eta} {msg}",
+            )
+            .expect("a valid template"),
+        );
+        bar
+    });
+    let report = |line: String, out: &mut dyn Write| -> Result<(), CliError> {
+        match &bar {
+            Some(b) => {
+                b.println(line);
+                Ok(())
+            }
+            None => Ok(writeln!(out, "{line}")?),
+        }
+    };
+
+    let start = Instant::now();
+    let mut times: Vec<Duration> = Vec::new();
+    let mut rays = 0u64;
+    let mut trace = Duration::ZERO;
+    let (mut rendered, mut skipped) = (0usize, 0usize);
+    let mut failed: Vec<(u64, String)> = Vec::new();
+    for &frame in &frames {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(CliError::Interrupted);
+        }
+        let files = outputs(frame);
+        if plan.skip_existing && files.paths().all(|p| verify_image(p).is_ok()) {
+            skipped += 1;
+            report(format!("frame {frame}: exists, skipped"), out)?;
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            continue;
+        }
+        let t0 = Instant::now();
+        let world = scene.at_aspect(frame, aspect)?;
+        let settings = RenderSettings {
+            frame: frame as i64,
+            ..base
+        };
+        let result = pool.install(|| render_cancellable(scene.shapes(), &world, &settings, cancel));
+        let (film, stats) = match result {
+            Ok(r) => r,
+            Err(RenderError::Cancelled) => return Err(CliError::Interrupted),
+            Err(e) => return Err(CliError::Failed(format!("frame {frame}: {e}"))),
+        };
+        if cancel.load(Ordering::Relaxed) {
+            return Err(CliError::Interrupted);
+        }
+        if let Some((x, y)) = film.first_non_finite() {
+            let why = format!("a non-finite pixel at ({x}, {y}): a renderer bug");
+            report(format!("frame {frame}: FAILED: {why}"), out)?;
+            failed.push((frame, why));
+            continue;
+        }
+        let mut meta = Metadata::new();
+        let t = scene.time_of(frame);
+        let fields = [
+            (
+                "Software",
+                format!("inbetween {}", env!("CARGO_PKG_VERSION")),
+            ),
+            ("inbetween:version", env!("CARGO_PKG_VERSION").to_owned()),
+            ("inbetween:scene", scene_name.clone()),
+            ("inbetween:scene_hash", scene.hash_hex()),
+            ("inbetween:frame", frame.to_string()),
+            ("inbetween:time", format!("{t:?}")),
+            ("inbetween:settings", settings_text.clone()),
+        ];
+        for (k, v) in fields {
+            meta.insert(k, v)
+                .map_err(|e| CliError::Failed(format!("frame metadata: {e}")))?;
+        }
+        let mut written = Vec::new();
+        let mut write = || -> Result<(), ImageError> {
+            if let Some(p) = &files.png {
+                let options = PngOptions {
+                    exposure: s.exposure,
+                    alpha: s.transparent_background,
+                    ..PngOptions::default()
+                };
+                write_png_with_metadata(&film, p, &options, &meta)?;
+                written.push(p.clone());
+            }
+            if let Some(p) = &files.exr {
+                let options = ExrOptions {
+                    precision: ExrPrecision::Half,
+                    layers: true,
+                };
+                write_exr_with_metadata(&film, p, &options, &meta)?;
+                written.push(p.clone());
+            }
+            Ok(())
+        };
+        if let Err(e) = write() {
+            report(format!("frame {frame}: FAILED: {e}"), out)?;
+            failed.push((frame, e.to_string()));
+            continue;
+        }
+        let elapsed = t0.elapsed();
+        times.push(elapsed);
+        rays += stats.rays.total();
+        trace += stats.trace;
+        rendered += 1;
+        let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        let mut line = format!(
+            "frame {frame} (t = {t:.3} s): {} in {:.2} s",
+            names.join(", "),
+            elapsed.as_secs_f64()
+        );
+        if plan.stats {
+            line.push_str(&format!(
+                ", {:.2} Mrays/s, TLAS {:.2} ms",
+                stats.rays_per_second() / 1e6,
+                stats.accel_build.as_secs_f64() * 1e3
+            ));
+        }
+        report(line, out)?;
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+
+    let total = start.elapsed();
+    writeln!(
+        out,
+        "{rendered} frames rendered, {skipped} skipped, {} failed, in {:.2} s ({width}x{height}, {samples} spp, {} threads)",
+        failed.len(),
+        total.as_secs_f64(),
+        pool.current_num_threads()
+    )?;
+    if plan.stats && !times.is_empty() {
+        times.sort_unstable();
+        let median = times[times.len() / 2];
+        let memory = peak_memory_bytes().map_or("unknown".to_owned(), |b| {
+            format!("{:.1} MiB", b as f64 / (1 << 20) as f64)
+        });
+        writeln!(
+            out,
+            "stats: median {:.3} s per frame (min {:.3}, max {:.3}); {:.2} Mrays/s over the traced time; peak memory {memory}",
+            median.as_secs_f64(),
+            times[0].as_secs_f64(),
+            times[times.len() - 1].as_secs_f64(),
+            rays as f64 / trace.as_secs_f64().max(1e-9) / 1e6,
+        )?;
+    }
+    if !failed.is_empty() {
+        let list: Vec<String> = failed
+            .iter()
+            .map(|(f, why)| format!("frame {f}: {why}"))
+            .collect();
+        return Err(CliError::Failed(format!(
+            "{} of {} frames failed:\n  {}",
+            failed.len(),
+            frames.len(),
+            list.join("\n  ")
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,649 @@
+//! `Scene::at(frame)`: the world at one frame, as plain data (DESIGN.md §1). A pure function of
+//! the frame number: it samples every animated value at `t = frame / fps`, resolves the aim
+//! constraints and composes the hierarchy — `world = parent's world × translate × rotate ×
+//! scale` — in f64, converting to the renderer's f32 only at the end. [`Scene::poses`] gives the
+//! same transforms in f64, for `inbetween sample`.
+//!
+//! An aimed object (or camera) takes its origin from the hierarchy and its turning from the aim,
+//! in world space ([`super::aim`]): `world = T(parent's world · translate) × R_aim × S(scale)`.
+//! `along_path` differentiates the object's own `translate` by central differences (±1 ms,
+//! through the parent's linear map); where the motion stops, a one-sided difference over a frame
+//! either side is used, and where it does not move at all, the identity.
+
+use glam::{Affine3A, DAffine3, DMat3, DQuat, DVec3, Mat3A, Vec3, Vec3A};
+
+use super::aim::aim_rotation;
+use super::value::{AnimatedScalar, AnimatedVec3, ValueError};
+use super::{
+    AimSpec, Diagnostic, FieldPath, LightKindSpec, MaterialSpec, ObjectPose, PatternKind,
+    ProjectionSpec, RotationSpec, Scene, SceneError,
+};
+use crate::geometry::instance::Instance;
+use crate::interp::rotation_curve::Orientation;
+use crate::render::camera::{Camera, Projection};
+use crate::render::frame::{Frame, RenderSettings};
+use crate::render::light::Light;
+use crate::render::material::{Material, Pattern};
+
+/// The step of the central difference for `along_path`, seconds.
+const PATH_STEP: f64 = 1e-3;
+
+/// The most `[variables]` (the expression core's limit, less `t` and `frame`).
+const MAX_VARS: usize = super::value::Variables::MAX_EXTRA;
+
+/// The moment a value is sampled at: time, frame number (fractional between frames) and the
+/// values of the scene's variables there.
+#[derive(Clone, Copy)]
+struct Instant {
+    t: f64,
+    frame: f64,
+    vars: [f64; MAX_VARS],
+    n: usize,
+}
+
+impl Instant {
+    fn vars(&self) -> &[f64] {
+        &self.vars[..self.n]
+    }
+}
+
+/// An object's world transform and, when the chain allows, its rotation as a quaternion.
+#[derive(Clone, Copy)]
+struct Placed {
+    world: DAffine3,
+    rotation: Option<DQuat>,
+}
+
+impl Scene {
+    /// The world at frame `frame` (which may lie outside the scene's range: tracks extrapolate).
+    ///
+    /// # Errors
+    ///
+    /// [`SceneError::Evaluate`] naming the frame and the value, when a value cannot be sampled
+    /// there (a formula that leaves its domain), a material leaves its range, a light or
+    /// camera becomes invalid (an up vector parallel to the view), or a transform is not finite.
+    pub fn at(&self, frame: u64) -> Result<Frame, SceneError> {
+        let s = &self.settings;
+        self.at_aspect(frame, s.width as f32 / s.height as f32)
+    }
+
+    /// [`Scene::at`] for an image of another aspect ratio (width / height) than the scene's
+    /// own resolution, as `render --resolution` asks.
+    pub fn at_aspect(&self, frame: u64, aspect: f32) -> Result<Frame, SceneError> {
+        let now = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
+        let placed = self.place_all(&now, frame)?;
+        let mut instances = Vec::with_capacity(self.objects.len());
+        for (i, o) in self.objects.iter().enumerate() {
+            let Some(shape) = o.shape else { continue };
+            if !o.visible {
+                continue;
+            }
+            let affine = to_f32(&placed[i].world);
+            let inst = Instance::new(shape, o.material, affine).map_err(|e| {
+                self.eval_error(&o.path, frame, &now, format!("object \"{}\": {e}", o.name))
+            })?;
+            if !inst.is_degenerate() {
+                instances.push(inst);
+            }
+        }
+        let materials = self
+            .materials
+            .iter()
+            .map(|m| self.material_at(m, &now, frame))
+            .collect::<Result<Vec<_>, _>>()?;
+        let lights = self
+            .lights
+            .iter()
+            .map(|l| {
+                let p = &l.path;
+                let world = l.parent.map(|i| placed[i].world);
+                let at =
+                    |v: &AnimatedVec3, f: &str| self.sample3(v, &now, frame, &p.key(f), "light");
+                let light = match &l.kind {
+                    LightKindSpec::Point {
+                        position,
+                        intensity,
+                    } => Light::Point {
+                        position: to_vec3(place_point(world, at(position, "position")?)),
+                        intensity: to_vec3(at(intensity, "intensity")?),
+                    },
+                    LightKindSpec::Directional {
+                        direction,
+                        irradiance,
+                    } => Light::Directional {
+                        direction: to_vec3(at(direction, "direction")?),
+                        irradiance: to_vec3(at(irradiance, "irradiance")?),
+                    },
+                    LightKindSpec::Sphere {
+                        position,
+                        radius,
+                        intensity,
+                    } => Light::Sphere {
+                        center: to_vec3(place_point(world, at(position, "position")?)),
+                        radius: self.sample1(radius, &now, frame, &p.key("radius"), "light")?
+                            as f32,
+                        intensity: to_vec3(at(intensity, "intensity")?),
+                    },
+                };
+                light
+                    .validated()
+                    .map_err(|e| self.eval_error(p, frame, &now, format!("light: {e}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let camera = self.camera_at(&placed, &now, frame, aspect)?;
+        let background = self.sample3(
+            &self.background,
+            &now,
+            frame,
+            &FieldPath::root().key("render").key("background"),
+            "background",
+        )?;
+        let ambient = self.sample3(
+            &self.ambient,
+            &now,
+            frame,
+            &FieldPath::root().key("render").key("ambient"),
+            "ambient",
+        )?;
+        for (v, name) in [(background, "background"), (ambient, "ambient")] {
+            if v.min_element() < 0.0 {
+                return Err(self.eval_error(
+                    &FieldPath::root().key("render").key(name),
+                    frame,
+                    &now,
+                    format!("`{name}` must not be negative, found {v}"),
+                ));
+            }
+        }
+        Ok(Frame {
+            instances,
+            materials,
+            lights,
+            camera,
+            background: to_vec3(background),
+            ambient: to_vec3(ambient),
+        })
+    }
+
+    /// How frame `frame` is rendered with the scene's own `[render]` settings.
+    pub fn render_settings(&self, frame: u64) -> RenderSettings {
+        let s = &self.settings;
+        RenderSettings {
+            width: s.width,
+            height: s.height,
+            samples: s.samples,
+            max_depth: s.max_depth,
+            seed: s.seed,
+            frame: frame as i64,
+            ambient_occlusion: s.ambient_occlusion,
+            transparent_background: s.transparent_background,
+            ..RenderSettings::default()
+        }
+    }
+
+    /// Every object's `world_from_object` at frame `frame`, in f64 and file order, with its
+    /// rotation where it is one (see [`ObjectPose::rotation`]).
+    pub fn poses(&self, frame: u64) -> Result<Vec<ObjectPose>, SceneError> {
+        let now = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
+        let placed = self.place_all(&now, frame)?;
+        Ok(self
+            .objects
+            .iter()
+            .zip(placed)
+            .map(|(o, p)| ObjectPose {
+                name: o.name.clone(),
+                world_from_object: p.world,
+                rotation: rotation_of(&p.world.matrix3, p.rotation),
+            })
+            .collect())
+    }
+
+    // ---- sampling ----
+
+    fn instant(&self, t: f64, frame_f: f64, frame: u64) -> Result<Instant, SceneError> {
+        let mut now = Instant {
+            t,
+            frame: frame_f,
+            vars: [0.0; MAX_VARS],
+            n: self.variables.len(),
+        };
+        for (i, v) in self.variables.iter().enumerate() {
+            let name = &self.vars.extra()[i];
+            now.vars[i] = v.sample(t, frame_f, &[]).map_err(|e| {
+                self.eval_error(
+                    &FieldPath::root().key("variables").key(name),
+                    frame,
+                    &now,
+                    format!("variable `{name}`: {e}"),
+                )
+            })?;
+        }
+        Ok(now)
+    }
+
+    fn eval_error(
+        &self,
+        path: &FieldPath,
+        frame: u64,
+        now: &Instant,
+        message: String,
+    ) -> SceneError {
+        SceneError::Evaluate(Box::new(Diagnostic::new(
+            &self.file,
+            &self.text,
+            super::diagnostic::locate(&self.text, path),
+            format!("at frame {frame} (t = {} s): {message}", now.t),
+        )))
+    }
+
+    fn value_error(
+        &self,
+        path: &FieldPath,
+        frame: u64,
+        now: &Instant,
+        what: &str,
+        e: ValueError,
+    ) -> SceneError {
+        self.eval_error(path, frame, now, format!("{what}: {e}"))
+    }
+
+    fn sample3(
+        &self,
+        v: &AnimatedVec3,
+        now: &Instant,
+        frame: u64,
+        path: &FieldPath,
+        what: &str,
+    ) -> Result<DVec3, SceneError> {
+        v.sample(now.t, now.frame, now.vars())
+            .map_err(|e| self.value_error(path, frame, now, what, e))
+    }
+
+    fn sample1(
+        &self,
+        v: &AnimatedScalar,
+        now: &Instant,
+        frame: u64,
+        path: &FieldPath,
+        what: &str,
+    ) -> Result<f64, SceneError> {
+        v.sample(now.t, now.frame, now.vars())
+            .map_err(|e| self.value_error(path, frame, now, what, e))
+    }
+
+    // ---- the hierarchy ----
+
+    fn place_all(&self, now: &Instant, frame: u64) -> Result<Vec<Placed>, SceneError> {
+        let mut placed = vec![
+            Placed {
+                world: DAffine3::IDENTITY,
+                rotation: Some(DQuat::IDENTITY),
+            };
+            self.objects.len()
+        ];
+        for &i in &self.order {
+            placed[i] = self.place(i, &placed, now, frame)?;
+        }
+        Ok(placed)
+    }
+
+    /// Object `i`, whose parent and aim target are already in `placed`.
+    fn place(
+        &self,
+        i: usize,
+        placed: &[Placed],
+        now: &Instant,
+        frame: u64,
+    ) -> Result<Placed, SceneError> {
+        let o = &self.objects[i];
+        let what = format!("object \"{}\"", o.name);
+        let parent = o.parent.map(|p| placed[p]).unwrap_or(Placed {
+            world: DAffine3::IDENTITY,
+            rotation: Some(DQuat::IDENTITY),
+        });
+        let translate = match &o.translate {
+            Some(t) => self.sample3(t, now, frame, &o.path.key("translate"), &what)?,
+            None => DVec3::ZERO,
+        };
+        let scale = match &o.scale {
+            Some(s) => self.sample3(s, now, frame, &o.path.key("scale"), &what)?,
+            None => DVec3::ONE,
+        };
+        let s = DMat3::from_diagonal(scale);
+        let placed = match &o.rotate {
+            RotationSpec::Rotation(r) => {
+                let orientation = r
+                    .sample(now.t, now.frame, now.vars())
+                    .map_err(|e| self.value_error(&o.path.key("rotate"), frame, now, &what, e))?;
+                let local = DAffine3::from_mat3_translation(orientation.matrix() * s, translate);
+                let world = parent.world * local;
+                // The quaternion passes through a parent whose linear part is a rotation times
+                // a uniform scale; anything else is read back from the matrix.
+                let rotation = match (parent.rotation, orientation) {
+                    (Some(qp), Orientation::Rotation(q))
+                        if uniform_scale(&parent.world.matrix3) =>
+                    {
+                        Some(qp * q)
+                    }
+                    _ => None,
+                };
+                Placed { world, rotation }
+            }
+            RotationSpec::Aim { target, up, path } => {
+                let origin = parent.world.transform_point3(translate);
+                let up = self.sample3(up, now, frame, &path.key("up"), &what)?;
+                let forward = match target {
+                    AimSpec::Point(p) => {
+                        self.sample3(p, now, frame, &path.key("look_at"), &what)? - origin
+                    }
+                    AimSpec::Object(j) => placed[*j].world.translation - origin,
+                    AimSpec::AlongPath => {
+                        let translate = o.translate.as_ref().expect("checked when loading");
+                        parent.world.matrix3
+                            * self.velocity(
+                                translate,
+                                now,
+                                frame,
+                                &o.path.key("translate"),
+                                &what,
+                            )?
+                    }
+                };
+                let q = aim_rotation(forward, up);
+                Placed {
+                    world: DAffine3::from_mat3_translation(DMat3::from_quat(q) * s, origin),
+                    rotation: Some(q),
+                }
+            }
+        };
+        if !(placed.world.matrix3.is_finite() && placed.world.translation.is_finite()) {
+            return Err(self.eval_error(
+                &o.path,
+                frame,
+                now,
+                format!("{what}: its world transform is not finite"),
+            ));
+        }
+        Ok(placed)
+    }
+
+    /// The derivative of `v` at `now`, by central differences; at a standstill, one-sided
+    /// differences over a frame either side; zero when it does not move there at all.
+    fn velocity(
+        &self,
+        v: &AnimatedVec3,
+        now: &Instant,
+        frame: u64,
+        path: &FieldPath,
+        what: &str,
+    ) -> Result<DVec3, SceneError> {
+        let fps = self.settings.fps;
+        let at = |dt: f64| -> Result<DVec3, SceneError> {
+            let t = now.t + dt;
+            let then = self.instant(t, t * fps, frame)?;
+            self.sample3(v, &then, frame, path, what)
+        };
+        let central = (at(PATH_STEP)? - at(-PATH_STEP)?) / (2.0 * PATH_STEP);
+        if central.length_squared() > 1e-18 {
+            return Ok(central);
+        }
+        let here = self.sample3(v, now, frame, path, what)?;
+        let ahead = at(1.0 / fps)? - here;
+        if ahead.length_squared() > 1e-18 {
+            return Ok(ahead);
+        }
+        Ok(here - at(-1.0 / fps)?)
+    }
+
+    fn camera_at(
+        &self,
+        placed: &[Placed],
+        now: &Instant,
+        frame: u64,
+        aspect: f32,
+    ) -> Result<Camera, SceneError> {
+        let c = &self.camera;
+        let p = FieldPath::root().key("camera");
+        let what = "camera";
+        let parent = c
+            .parent
+            .map(|i| placed[i].world)
+            .unwrap_or(DAffine3::IDENTITY);
+        let position = parent.transform_point3(self.sample3(
+            &c.position,
+            now,
+            frame,
+            &p.key("position"),
+            what,
+        )?);
+        let up = self.sample3(&c.up, now, frame, &p.key("up"), what)?;
+        let (forward, up) = match &c.rotate {
+            RotationSpec::Aim { target, .. } => {
+                let forward = match target {
+                    AimSpec::Point(v) => {
+                        self.sample3(v, now, frame, &p.key("look_at"), what)? - position
+                    }
+                    AimSpec::Object(j) => placed[*j].world.translation - position,
+                    AimSpec::AlongPath => {
+                        parent.matrix3
+                            * self.velocity(&c.position, now, frame, &p.key("position"), what)?
+                    }
+                };
+                (forward, up)
+            }
+            RotationSpec::Rotation(r) => {
+                let m = parent.matrix3
+                    * r.sample(now.t, now.frame, now.vars())
+                        .map_err(|e| self.value_error(&p.key("rotate"), frame, now, what, e))?
+                        .matrix();
+                (m * DVec3::NEG_Z, m * DVec3::Y)
+            }
+        };
+        let projection = match &c.projection {
+            ProjectionSpec::Perspective { fov_deg } => Projection::Perspective {
+                fov_y_deg: self.sample1(fov_deg, now, frame, &p.key("fov_deg"), what)? as f32,
+            },
+            ProjectionSpec::Orthographic { height } => Projection::Orthographic {
+                height: self.sample1(height, now, frame, &p.key("orthographic_height"), what)?
+                    as f32,
+            },
+        };
+        let target = position + forward;
+        let camera = Camera::look_at(
+            to_vec3(position),
+            to_vec3(target),
+            to_vec3(up),
+            projection,
+            aspect,
+        )
+        .map_err(|e| self.eval_error(&p, frame, now, format!("camera: {e}")))?;
+        if c.aperture.is_none() && c.focus_distance.is_none() {
+            return Ok(camera);
+        }
+        let aperture = match &c.aperture {
+            Some(a) => self.sample1(a, now, frame, &p.key("aperture"), what)?,
+            None => 0.0,
+        };
+        let focus = match &c.focus_distance {
+            Some(f) => self.sample1(f, now, frame, &p.key("focus_distance"), what)?,
+            None => forward.length(),
+        };
+        camera
+            .with_lens(aperture as f32, focus as f32)
+            .map_err(|e| self.eval_error(&p, frame, now, format!("camera: {e}")))
+    }
+
+    fn material_at(
+        &self,
+        m: &MaterialSpec,
+        now: &Instant,
+        frame: u64,
+    ) -> Result<Material, SceneError> {
+        let p = &m.path;
+        let what = format!("material \"{}\"", m.name);
+        let v =
+            |a: &AnimatedVec3, f: &str| self.sample3(a, now, frame, &p.key(f), &what).map(to_vec3);
+        let s = |a: &AnimatedScalar, f: &str| {
+            self.sample1(a, now, frame, &p.key(f), &what)
+                .map(|x| x as f32)
+        };
+        let pattern = match &m.pattern {
+            None => Pattern::None,
+            Some(pat) => {
+                let scale = s(&pat.scale, "pattern")?;
+                let other = v(&pat.other, "pattern")?;
+                match pat.kind {
+                    PatternKind::Checker { space } => Pattern::Checker {
+                        scale,
+                        other,
+                        space,
+                    },
+                    PatternKind::Stripes { space, axis } => Pattern::Stripes {
+                        scale,
+                        other,
+                        axis,
+                        space,
+                    },
+                    PatternKind::Grid { ref width } => Pattern::Grid {
+                        scale,
+                        width: s(width, "pattern")?,
+                        other,
+                    },
+                }
+            }
+        };
+        let material = Material {
+            albedo: v(&m.albedo, "albedo")?,
+            pattern,
+            specular: s(&m.specular, "specular")?,
+            shininess: s(&m.shininess, "shininess")?,
+            mirror: s(&m.mirror, "mirror")?,
+            mirror_tint: v(&m.mirror_tint, "mirror_tint")?,
+            transmission: s(&m.transmission, "transmission")?,
+            ior: s(&m.ior, "ior")?,
+            emission: v(&m.emission, "emission")?,
+        };
+        material
+            .validate()
+            .map_err(|e| self.eval_error(p, frame, now, format!("{what}: {e}")))?;
+        Ok(material)
+    }
+}
+
+impl MaterialSpec {
+    /// The material, when none of its values moves.
+    pub(crate) fn constant_material(&self) -> Option<Material> {
+        let v = |a: &AnimatedVec3| a.as_constant().map(to_vec3);
+        let s = |a: &AnimatedScalar| a.as_constant().map(|x| x as f32);
+        let pattern = match &self.pattern {
+            None => Pattern::None,
+            Some(p) => {
+                let (scale, other) = (s(&p.scale)?, v(&p.other)?);
+                match p.kind {
+                    PatternKind::Checker { space } => Pattern::Checker {
+                        scale,
+                        other,
+                        space,
+                    },
+                    PatternKind::Stripes { space, axis } => Pattern::Stripes {
+                        scale,
+                        other,
+                        axis,
+                        space,
+                    },
+                    PatternKind::Grid { ref width } => Pattern::Grid {
+                        scale,
+                        width: s(width)?,
+                        other,
+                    },
+                }
+            }
+        };
+        Some(Material {
+            albedo: v(&self.albedo)?,
+            pattern,
+            specular: s(&self.specular)?,
+            shininess: s(&self.shininess)?,
+            mirror: s(&self.mirror)?,
+            mirror_tint: v(&self.mirror_tint)?,
+            transmission: s(&self.transmission)?,
+            ior: s(&self.ior)?,
+            emission: v(&self.emission)?,
+        })
+    }
+}
+
+fn place_point(world: Option<DAffine3>, p: DVec3) -> DVec3 {
+    world.map_or(p, |w| w.transform_point3(p))
+}
+
+fn to_vec3(v: DVec3) -> Vec3 {
+    v.as_vec3()
+}
+
+fn to_f32(a: &DAffine3) -> Affine3A {
+    let m = a.matrix3;
+    Affine3A {
+        matrix3: Mat3A::from_cols(
+            Vec3A::from(m.x_axis.as_vec3()),
+            Vec3A::from(m.y_axis.as_vec3()),
+            Vec3A::from(m.z_axis.as_vec3()),
+        ),
+        translation: Vec3A::from(a.translation.as_vec3()),
+    }
+}
+
+/// Whether `m`'s columns are orthogonal and of one length (a rotation times a uniform scale,
+/// possibly with a reflection).
+fn uniform_scale(m: &DMat3) -> bool {
+    let (x, y, z) = (m.x_axis, m.y_axis, m.z_axis);
+    let l = x
+        .length_squared()
+        .max(y.length_squared())
+        .max(z.length_squared());
+    let tol = 1e-12 * l;
+    (x.dot(y)).abs() <= tol
+        && (y.dot(z)).abs() <= tol
+        && (x.dot(z)).abs() <= tol
+        && (x.length_squared() - l).abs() <= tol * 1e3
+        && (y.length_squared() - l).abs() <= tol * 1e3
+        && (z.length_squared() - l).abs() <= tol * 1e3
+}
+
+/// The rotation of `m` when `m` is a rotation times a positive scale along the axes (orthogonal
+/// columns, positive determinant): `chain` (the composed quaternion, sign included) when it is
+/// known, else (a uniform scale only) the quaternion of the normalized columns. `None` for
+/// shear, reflection, or a matrix-lerp between its keys.
+fn rotation_of(m: &DMat3, chain: Option<DQuat>) -> Option<DQuat> {
+    let (x, y, z) = (m.x_axis, m.y_axis, m.z_axis);
+    let (lx, ly, lz) = (x.length(), y.length(), z.length());
+    if !(lx > 0.0 && ly > 0.0 && lz > 0.0 && m.is_finite()) {
+        return None;
+    }
+    let (ux, uy, uz) = (x / lx, y / ly, z / lz);
+    let tol = 1e-9;
+    if ux.dot(uy).abs() > tol || uy.dot(uz).abs() > tol || ux.dot(uz).abs() > tol {
+        return None;
+    }
+    // Without the chain's quaternion (a matrix-lerp track somewhere), only a rotation times a
+    // uniform scale counts: entry-wise lerp between two rotations is not one between its keys.
+    let uniform = (lx - ly).abs() <= tol * lx && (lx - lz).abs() <= tol * lx;
+    if chain.is_none() && !uniform {
+        return None;
+    }
+    let r = DMat3::from_cols(ux, uy, uz);
+    if r.determinant() <= 0.0 {
+        return None;
+    }
+    if let Some(q) = chain {
+        // The chain's quaternion, unless rounding let it drift from the matrix.
+        if (DMat3::from_quat(q) - r)
+            .to_cols_array()
+            .iter()
+            .all(|d| d.abs() < 1e-9)
+        {
+            return Some(q);
+        }
+    }
+    Some(crate::interp::rotation::quat_from_mat(&r).normalize())
+}

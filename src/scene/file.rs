@@ -1,0 +1,273 @@
+//! The scene file as serde reads it (DESIGN.md §4): the whole TOML document, table by table,
+//! with values kept as written (degrees, names as strings, animated values in their file
+//! forms from [`super::value`]). Every table denies unknown keys, so that a misspelt key is an
+//! error with a "did you mean" rather than a silently ignored setting. Meaning is checked and
+//! converted by the loader ([`super::load`]), which knows where each value sits in the text.
+//!
+//! ```toml
+//! [render]
+//! resolution = [1280, 720]
+//! fps = 24
+//! frames = [0, 95]          # inclusive
+//! samples = 4
+//! max_depth = 5
+//! seed = 0
+//! output = "out/lecture/frame_####.png"
+//! background = [0.55, 0.65, 0.85]
+//!
+//! [variables]               # animated scalars every formula may use by name
+//! seconds = "60 * t"
+//!
+//! [camera]
+//! position = [0.0, 3.0, 10.0]
+//! look_at = [0.0, 1.0, 0.0]  # or look_at_object = "name", or rotate = <rotation>
+//! fov_deg = 35.0
+//!
+//! [[lights]]
+//! kind = "point"            # point | directional | sphere
+//! position = [6.0, 10.0, 6.0]
+//! intensity = [300.0, 300.0, 300.0]
+//!
+//! [materials.red]
+//! albedo = [0.8, 0.15, 0.1]
+//!
+//! [[objects]]
+//! name = "box"
+//! shape = { box = { half_size = [0.75, 0.25, 0.5] } }
+//! material = "red"
+//! parent = "table"
+//! translate = [0.0, 1.0, 0.0]
+//! rotate = { axis_deg = [0, 1, 0], angle_deg = "90 * t" }
+//! scale = 1.5               # or [x, y, z], or any animated vector
+//! ```
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+use serde::de::{Deserializer, IntoDeserializer};
+
+use super::value::{RotationFile, ScalarFile, VectorFile};
+
+/// The whole scene file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    #[serde(default)]
+    pub render: RenderFile,
+    /// Animated scalars, by name, that every other formula may use (each sees `t` and `frame`
+    /// only).
+    #[serde(default)]
+    pub variables: BTreeMap<String, ScalarFile>,
+    pub camera: CameraFile,
+    #[serde(default)]
+    pub lights: Vec<LightFile>,
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialFile>,
+    #[serde(default)]
+    pub objects: Vec<ObjectFile>,
+}
+
+/// `[render]`: how the sequence is rendered. Every field has a default.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderFile {
+    /// `[width, height]` in pixels (default `[640, 360]`).
+    pub resolution: Option<[u32; 2]>,
+    /// Frames per second (default 24): frame `f` is at `t = f / fps`.
+    pub fps: Option<f64>,
+    /// The scene's own frame range `[first, last]`, inclusive (default `[0, 0]`).
+    pub frames: Option<[u64; 2]>,
+    /// Samples per pixel (default 4).
+    pub samples: Option<u32>,
+    /// Reflection and refraction bounces (default 5).
+    pub max_depth: Option<u32>,
+    /// The seed of every random number (default 0).
+    pub seed: Option<u64>,
+    /// The output pattern, relative to the working directory; `####` is the zero-padded frame
+    /// number (default `"out/<scene file stem>/frame_####.png"`).
+    pub output: Option<String>,
+    /// What rays that miss everything see, linear RGB (default `[0, 0, 0]`).
+    pub background: Option<VectorFile>,
+    /// Uniform ambient light scaled by albedo (default `[0, 0, 0]`).
+    pub ambient: Option<VectorFile>,
+    /// Exposure of the PNG frames in stops (default 0).
+    pub exposure: Option<f64>,
+    /// Ambient occlusion (default off).
+    pub ambient_occlusion: Option<AmbientOcclusionFile>,
+    /// Misses are transparent (alpha 0) instead of the background (default `false`).
+    pub transparent_background: Option<bool>,
+}
+
+/// `ambient_occlusion = { samples = 8, distance = 1.0 }`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AmbientOcclusionFile {
+    pub samples: u32,
+    pub distance: f64,
+}
+
+/// `[camera]`. Where it is (`position`, in its parent's space) and where it looks: at a point
+/// (`look_at`, world space), at an object (`look_at_object`), or along a rotation (`rotate`,
+/// any rotation value including aim constraints; the camera looks down its −Z axis). With none
+/// of the three it looks down −Z. `up` keeps the horizon level (default `[0, 1, 0]`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraFile {
+    pub position: VectorFile,
+    pub look_at: Option<VectorFile>,
+    pub look_at_object: Option<String>,
+    pub rotate: Option<RotationFile>,
+    pub up: Option<VectorFile>,
+    /// The vertical field of view of a perspective camera, degrees (default 40).
+    pub fov_deg: Option<ScalarFile>,
+    /// Makes the camera orthographic, spanning this many world units vertically.
+    pub orthographic_height: Option<ScalarFile>,
+    /// Thin-lens radius in world units (default 0: a pinhole).
+    pub aperture: Option<ScalarFile>,
+    /// Distance of the plane in focus (default: the distance to `look_at`).
+    pub focus_distance: Option<ScalarFile>,
+    /// Rides on this object: its position is in the object's space.
+    pub parent: Option<String>,
+}
+
+/// `[[lights]]`: `kind = "point"` (`position`, `intensity`), `"directional"` (`direction`,
+/// `irradiance`) or `"sphere"` (`position`, `radius`, `intensity`). `parent` makes a point or
+/// sphere light ride on an object.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightFile {
+    pub kind: String,
+    pub position: Option<VectorFile>,
+    pub intensity: Option<VectorFile>,
+    pub direction: Option<VectorFile>,
+    pub irradiance: Option<VectorFile>,
+    pub radius: Option<ScalarFile>,
+    pub parent: Option<String>,
+}
+
+/// `[materials.NAME]`: every field optional (defaults of [`crate::render::material::Material`]:
+/// albedo 0.8 grey, no highlight, no mirror, no glass, no emission).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialFile {
+    pub albedo: Option<VectorFile>,
+    pub pattern: Option<PatternFile>,
+    pub specular: Option<ScalarFile>,
+    pub shininess: Option<ScalarFile>,
+    pub mirror: Option<ScalarFile>,
+    pub mirror_tint: Option<VectorFile>,
+    pub transmission: Option<ScalarFile>,
+    pub ior: Option<ScalarFile>,
+    pub emission: Option<VectorFile>,
+}
+
+/// A procedural pattern: `{ checker = { scale = 1.0, other = [0.1, 0.1, 0.1] } }`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PatternFile {
+    Checker(PatternParams),
+    Stripes(PatternParams),
+    Grid(PatternParams),
+}
+
+/// The parameters of a pattern. `space` (`"object"` or `"world"`, default object) applies to
+/// checker and stripes, `axis` (`"x"`, `"y"`, `"z"`, default x) to stripes, `width` (default
+/// 0.05) to grid.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatternParams {
+    pub scale: Option<ScalarFile>,
+    pub other: Option<VectorFile>,
+    pub space: Option<String>,
+    pub axis: Option<String>,
+    pub width: Option<ScalarFile>,
+}
+
+/// `[[objects]]`: a named rigid object. Without a `shape` it is an empty (a pivot for its
+/// children, as a gimbal's rings hang on each other). `world = parent's world × translate ×
+/// rotate × scale`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectFile {
+    pub name: String,
+    pub shape: Option<ShapeFile>,
+    pub material: Option<String>,
+    pub parent: Option<String>,
+    pub translate: Option<VectorFile>,
+    pub rotate: Option<RotationFile>,
+    pub scale: Option<ScaleFile>,
+    /// Hidden objects still carry their children (default `true`).
+    pub visible: Option<bool>,
+}
+
+/// A shape in object space (DESIGN.md §4).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeFile {
+    Sphere {
+        radius: f64,
+    },
+    Box {
+        half_size: [f64; 3],
+    },
+    Plane {
+        normal: Option<[f64; 3]>,
+        offset: Option<f64>,
+    },
+    Disk {
+        radius: f64,
+    },
+    Cylinder {
+        radius: f64,
+        half_height: f64,
+    },
+    Cone {
+        radius: f64,
+        height: f64,
+    },
+    Torus {
+        major_radius: f64,
+        minor_radius: f64,
+    },
+    Mesh {
+        /// Relative to the scene file's folder.
+        path: String,
+        smooth: Option<bool>,
+    },
+}
+
+impl ShapeFile {
+    /// The shape's name as the file writes it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ShapeFile::Sphere { .. } => "sphere",
+            ShapeFile::Box { .. } => "box",
+            ShapeFile::Plane { .. } => "plane",
+            ShapeFile::Disk { .. } => "disk",
+            ShapeFile::Cylinder { .. } => "cylinder",
+            ShapeFile::Cone { .. } => "cone",
+            ShapeFile::Torus { .. } => "torus",
+            ShapeFile::Mesh { .. } => "mesh",
+        }
+    }
+}
+
+/// `scale`: a number (uniform, constant) or any animated vector.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScaleFile {
+    Uniform(f64),
+    Vector(VectorFile),
+}
+
+impl<'de> Deserialize<'de> for ScaleFile {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let value = toml::Value::deserialize(d)?;
+        match value {
+            toml::Value::Integer(i) => Ok(ScaleFile::Uniform(i as f64)),
+            toml::Value::Float(f) => Ok(ScaleFile::Uniform(f)),
+            other => VectorFile::deserialize(other.into_deserializer())
+                .map(ScaleFile::Vector)
+                .map_err(serde::de::Error::custom),
+        }
+    }
+}

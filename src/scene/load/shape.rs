@@ -1,0 +1,104 @@
+//! Shapes of the scene file, checked and built once: analytic shapes with positive sizes, meshes
+//! loaded relative to the scene file (each file read once, shared by every object using it).
+
+use super::*;
+
+impl Loader<'_> {
+    pub(super) fn shape(
+        &self,
+        s: &ShapeFile,
+        p: &FieldPath,
+        meshes: &mut BTreeMap<(PathBuf, bool), Arc<Mesh>>,
+    ) -> Result<Shape> {
+        let p = p.key(s.kind());
+        let finite = |v: f64, field: &str| -> Result<f32> {
+            if v.is_finite() && v.abs() < 1e30 {
+                Ok(v as f32)
+            } else {
+                Err(self.error(
+                    &p.key(field),
+                    format!("{} {field} must be a finite number, found {v}", s.kind()),
+                ))
+            }
+        };
+        let at = |field: &str, e: crate::geometry::shapes::ShapeError| {
+            self.error(&p.key(field), e.to_string())
+        };
+        Ok(match s {
+            ShapeFile::Sphere { radius } => {
+                Shape::Sphere(Sphere::new(finite(*radius, "radius")?).map_err(|e| at("radius", e))?)
+            }
+            ShapeFile::Box { half_size } => {
+                let h = Vec3::new(
+                    finite(half_size[0], "half_size")?,
+                    finite(half_size[1], "half_size")?,
+                    finite(half_size[2], "half_size")?,
+                );
+                Shape::Cuboid(Cuboid::new(h).map_err(|e| at("half_size", e))?)
+            }
+            ShapeFile::Plane { normal, offset } => {
+                let n = normal.unwrap_or([0.0, 1.0, 0.0]);
+                let n = Vec3::new(
+                    finite(n[0], "normal")?,
+                    finite(n[1], "normal")?,
+                    finite(n[2], "normal")?,
+                );
+                Shape::Plane(
+                    Plane::new(n, finite(offset.unwrap_or(0.0), "offset")?)
+                        .map_err(|e| at("normal", e))?,
+                )
+            }
+            ShapeFile::Disk { radius } => {
+                Shape::Disk(Disk::new(finite(*radius, "radius")?).map_err(|e| at("radius", e))?)
+            }
+            ShapeFile::Cylinder {
+                radius,
+                half_height,
+            } => Shape::Cylinder(
+                Cylinder::new(
+                    finite(*radius, "radius")?,
+                    finite(*half_height, "half_height")?,
+                )
+                .map_err(|e| at("radius", e))?,
+            ),
+            ShapeFile::Cone { radius, height } => Shape::Cone(
+                Cone::new(finite(*radius, "radius")?, finite(*height, "height")?)
+                    .map_err(|e| at("radius", e))?,
+            ),
+            ShapeFile::Torus {
+                major_radius,
+                minor_radius,
+            } => Shape::Torus(
+                Torus::new(
+                    finite(*major_radius, "major_radius")?,
+                    finite(*minor_radius, "minor_radius")?,
+                )
+                .map_err(|e| at("minor_radius", e))?,
+            ),
+            ShapeFile::Mesh { path, smooth } => {
+                let folder = self.file.parent().unwrap_or(Path::new(""));
+                let full = folder.join(path);
+                let smooth = smooth.unwrap_or(false);
+                let cache_key = (full.clone(), smooth);
+                if let Some(m) = meshes.get(&cache_key) {
+                    return Ok(Shape::Mesh(m.clone()));
+                }
+                if !full.is_file() {
+                    return Err(self.error(
+                        &p.key("path"),
+                        format!(
+                            "mesh file {} not found (mesh paths are relative to the scene file's folder)",
+                            full.display()
+                        ),
+                    ));
+                }
+                let mesh = Arc::new(
+                    Mesh::from_obj(&full, smooth)
+                        .map_err(|e| self.error(&p.key("path"), e.to_string()))?,
+                );
+                meshes.insert(cache_key, mesh.clone());
+                Shape::Mesh(mesh)
+            }
+        })
+    }
+}
