@@ -168,7 +168,7 @@ fn every_error_class_has_a_message_and_a_place() {
         (
             "[[objects]]\nname = \"a\"\nrotate = { interpolate = \"slerp\", keys = [ { t = 1.0, quat_wxyz = [1, 0, 0, 0] }, { t = 0.5, quat_wxyz = [0, 1, 0, 0] } ] }\n",
             "increas",
-            "{ t = 0.5",
+            "0.5",
         ),
         (
             "[[objects]]\nname = \"a\"\nrotate = { matrix = [[1, 0, 0], [0, 2, 0], [0, 0, 1]] }\n",

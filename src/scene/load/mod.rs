@@ -116,6 +116,15 @@ fn value_path(base: &FieldPath, e: &ValueError) -> FieldPath {
             ValueError::DegenerateSegment { segment } => {
                 return p.key("keys").index(*segment);
             }
+            // Errors about a key's time point at its `t`.
+            ValueError::NonFiniteTime { .. }
+            | ValueError::KeyTimeOutOfRange { .. }
+            | ValueError::TimeNotIncreasing { .. }
+            | ValueError::KeysTooClose { .. }
+                if matches!(p.0.last(), Some(super::diagnostic::Segment::Index(_))) =>
+            {
+                return p.key("t");
+            }
             _ => return p,
         }
     }
