@@ -47,9 +47,10 @@ impl FrameRange {
         (self.first..=self.last).collect()
     }
 
-    /// The number of frames (never zero: [`FrameRange::new`] refuses reversed ranges).
+    /// The number of frames (never zero: [`FrameRange::new`] refuses reversed ranges; saturates at
+    /// `u64::MAX` for the range of every `u64`).
     pub fn frame_count(&self) -> u64 {
-        self.last - self.first + 1
+        (self.last - self.first).saturating_add(1)
     }
 }
 

@@ -20,7 +20,7 @@ use super::{
 };
 use crate::geometry::instance::Instance;
 use crate::interp::rotation_curve::Orientation;
-use crate::render::camera::{Camera, Projection};
+use crate::render::camera::{Camera, CameraError, Projection};
 use crate::render::frame::{Frame, RenderSettings};
 use crate::render::light::Light;
 use crate::render::material::{Material, Pattern};
@@ -456,7 +456,16 @@ impl Scene {
             projection,
             aspect,
         )
-        .map_err(|e| self.eval_error(&p, frame, now, format!("camera: {e}")))?;
+        .map_err(|e| {
+            // Point at the value to change where there is one.
+            let at = match e {
+                CameraError::UpParallelToView => p.key("up"),
+                CameraError::BadFieldOfView(_) => p.key("fov_deg"),
+                CameraError::BadHeight(_) => p.key("orthographic_height"),
+                _ => p.clone(),
+            };
+            self.eval_error(&at, frame, now, format!("camera: {e}"))
+        })?;
         if c.aperture.is_none() && c.focus_distance.is_none() {
             return Ok(camera);
         }

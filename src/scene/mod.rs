@@ -60,6 +60,10 @@ use value::{AnimatedRotation, AnimatedScalar, AnimatedVec3, Variables};
 pub const MAX_SCENE_BYTES: u64 = 8 << 20;
 /// The largest number of objects in a scene.
 pub const MAX_OBJECTS: usize = 1 << 20;
+/// The most frames in a scene's range (a day at 10 fps is 864 000).
+pub const MAX_FRAMES: u64 = 1_000_000;
+/// The largest frame number.
+pub const MAX_FRAME: u64 = 1_000_000_000;
 /// The largest frames per second.
 pub const MAX_FPS: f64 = 10_000.0;
 

@@ -31,9 +31,9 @@ use super::value::{
     ValueError, Variables, VectorFile,
 };
 use super::{
-    AimSpec, CameraSpec, LightKindSpec, LightSpec, MAX_FPS, MAX_OBJECTS, MAX_SCENE_BYTES,
-    MaterialSpec, ObjectSpec, PatternKind, PatternSpec, ProjectionSpec, RotationSpec, Scene,
-    SceneError, SceneSettings, fnv1a,
+    AimSpec, CameraSpec, LightKindSpec, LightSpec, MAX_FPS, MAX_FRAME, MAX_FRAMES, MAX_OBJECTS,
+    MAX_SCENE_BYTES, MaterialSpec, ObjectSpec, PatternKind, PatternSpec, ProjectionSpec,
+    RotationSpec, Scene, SceneError, SceneSettings, fnv1a,
 };
 use crate::geometry::mesh::Mesh;
 use crate::geometry::shape::Shape;
@@ -390,6 +390,14 @@ impl Loader<'_> {
                 format!("the frame range [{first}, {last}] is reversed: expected [first, last] with first <= last"),
             )
         })?;
+        if last > MAX_FRAME || last - first >= MAX_FRAMES {
+            return Err(self.error(
+                &key(p, "frames"),
+                format!(
+                    "the frame range [{first}, {last}] is beyond the limits: at most {MAX_FRAMES} frames, numbered up to {MAX_FRAME}"
+                ),
+            ));
+        }
         let samples = r.samples.unwrap_or(4);
         if !(1..=MAX_SAMPLES).contains(&samples) {
             return Err(self.error(
