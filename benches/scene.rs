@@ -1,5 +1,6 @@
 //! The per-frame overhead of animation (issue 4): evaluating a scene at a frame (`Scene::at`:
-//! every animated value, aims, the hierarchy) and rebuilding the TLAS, against rendering the
+//! every animated value, aims, the hierarchy; `shapes_at` for the Julia sets' parameters) and
+//! rebuilding the TLAS, against rendering the
 //! frame. Loading is excluded. Both are timed in one run, alternating, and reported as medians
 //! and as a ratio (the machines are shared and noisy: a ratio in one run is what compares).
 //!
@@ -41,11 +42,13 @@ fn main() {
             let t0 = Instant::now();
             for _ in 0..reps {
                 let world = scene.at_aspect(frame, aspect).unwrap();
-                let accel = Accel::build(scene.shapes(), &world.instances);
+                let shapes = scene.shapes_at(frame, &world.camera, h).unwrap();
+                let accel = Accel::build(&shapes, &world.instances);
                 black_box(&accel);
             }
             overhead.push(t0.elapsed() / reps);
             let world = scene.at_aspect(frame, aspect).unwrap();
+            let shapes = scene.shapes_at(frame, &world.camera, h).unwrap();
             let settings = RenderSettings {
                 width: w,
                 height: h,
@@ -54,7 +57,7 @@ fn main() {
                 ..scene.render_settings(frame)
             };
             let t0 = Instant::now();
-            black_box(render(scene.shapes(), &world, &settings).unwrap());
+            black_box(render(&shapes, &world, &settings).unwrap());
             renders.push(t0.elapsed());
         }
         let (o, r) = (median(overhead), median(renders));

@@ -19,7 +19,8 @@ pub fn check(plan: &CheckPlan, out: &mut dyn Write) -> Result<(), CliError> {
     let scene = Scene::load(&plan.scene)?;
     let s = scene.settings();
     for frame in s.frames.first..=s.frames.last {
-        scene.at(frame)?;
+        let world = scene.at(frame)?;
+        scene.shapes_at(frame, &world.camera, s.height)?;
     }
     let (t0, t1) = (scene.time_of(s.frames.first), scene.time_of(s.frames.last));
     writeln!(out, "{}: ok", plan.scene.display())?;

@@ -183,7 +183,8 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
     // in milliseconds, not after an hour of rendering.
     let aspect = width as f32 / height as f32;
     for &frame in &frames {
-        scene.at_aspect(frame, aspect)?;
+        let world = scene.at_aspect(frame, aspect)?;
+        scene.shapes_at(frame, &world.camera, height)?;
     }
     // The output folders, so that an unwritable path fails before any work.
     if let Some(&first) = frames.first() {
@@ -248,11 +249,12 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
         }
         let t0 = Instant::now();
         let world = scene.at_aspect(frame, aspect)?;
+        let shapes = scene.shapes_at(frame, &world.camera, height)?;
         let settings = RenderSettings {
             frame: frame as i64,
             ..base
         };
-        let result = pool.install(|| render_cancellable(scene.shapes(), &world, &settings, cancel));
+        let result = pool.install(|| render_cancellable(&shapes, &world, &settings, cancel));
         let (film, stats) = match result {
             Ok(r) => r,
             Err(RenderError::Cancelled) => return Err(CliError::Interrupted),

@@ -94,6 +94,13 @@ impl<'a> Accel<'a> {
         }
     }
 
+    /// The shape of instance `index`, if there is one.
+    #[inline]
+    pub fn shape_of(&self, index: u32) -> Option<&'a Shape> {
+        let inst = self.instances.get(index as usize)?;
+        self.shapes.get(inst.shape as usize)
+    }
+
     /// The number of instances in the tree and tested one by one outside it.
     pub fn instance_counts(&self) -> (usize, usize) {
         (self.bounded.len(), self.unbounded.len())

@@ -4,6 +4,7 @@
 
 pub mod accel;
 pub mod instance;
+pub mod julia;
 pub mod mesh;
 pub mod shape;
 pub mod shapes;

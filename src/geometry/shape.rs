@@ -13,6 +13,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3A};
 pub use obvhs::aabb::Aabb;
 
+use super::julia::Julia;
 use super::mesh::Mesh;
 use super::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Sphere, Torus};
 
@@ -81,6 +82,15 @@ pub trait Intersect {
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> bool {
         self.intersect(ray, t_min, t_max, cost).is_some()
     }
+
+    /// The fraction in `[0, 1]` of the ambient light that reaches the object-space `point` on
+    /// the surface with unit outward `normal`, as far as the shape itself can tell cheaply (the
+    /// Julia set from its distance estimate); 1, no occlusion, unless a shape overrides it.
+    /// Called once per shading point when the frame has ambient light.
+    fn ambient_occlusion(&self, point: Vec3A, normal: Vec3A) -> f32 {
+        let _ = (point, normal);
+        1.0
+    }
 }
 
 /// Every shape the renderer knows. Meshes are shared (`Arc`) because a mesh's own BVH is built
@@ -94,6 +104,7 @@ pub enum Shape {
     Cylinder(Cylinder),
     Cone(Cone),
     Torus(Torus),
+    Julia(Julia),
     Mesh(Arc<Mesh>),
 }
 
@@ -107,6 +118,7 @@ macro_rules! dispatch {
             Shape::Cylinder($s) => $e,
             Shape::Cone($s) => $e,
             Shape::Torus($s) => $e,
+            Shape::Julia($s) => $e,
             Shape::Mesh($s) => $e,
         }
     };
@@ -125,5 +137,10 @@ impl Intersect for Shape {
     #[inline]
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> bool {
         dispatch!(self, s => s.occluded(ray, t_min, t_max, cost))
+    }
+
+    #[inline]
+    fn ambient_occlusion(&self, point: Vec3A, normal: Vec3A) -> f32 {
+        dispatch!(self, s => s.ambient_occlusion(point, normal))
     }
 }

@@ -1,5 +1,6 @@
 //! The Whitted-style integrator (Whitted 1980): at each hit, direct light from every light with a
-//! shadow ray, a Blinn-Phong highlight, optional ambient occlusion, and recursive mirror
+//! shadow ray, a Blinn-Phong highlight, optional ambient occlusion (traced, and the hit shape's
+//! own estimate, which the Julia set takes from its distance estimate), and recursive mirror
 //! reflection and Fresnel-weighted refraction up to a maximum depth. Radiometry as DESIGN §3:
 //! Lambert is `albedo / π`, so a point light of intensity `I` makes outgoing radiance
 //! `albedo / π · I cos θ / r²`.
@@ -15,7 +16,7 @@ use super::light::orthonormal_basis;
 use super::material::{Material, fresnel_dielectric, reflect, refract};
 use super::sampler::SampleKey;
 use crate::geometry::accel::{Accel, Hit};
-use crate::geometry::shape::{Cost, Ray};
+use crate::geometry::shape::{Cost, Intersect, Ray};
 
 /// Relative size of the offset of secondary ray origins.
 const OFFSET_SCALE: f32 = 2e-4;
@@ -69,6 +70,21 @@ const DIMS_PER_DEPTH: u32 = 64;
 const FIRST_BOUNCE_DIM: u32 = 8;
 
 impl Integrator<'_> {
+    /// The hit shape's own estimate of how open its surface is at the hit (the Julia set's
+    /// distance-estimated occlusion; 1 for every other shape), asked in object space with the
+    /// outward normal: the world normal goes back through the transpose of the linear part
+    /// (the inverse of the inverse transpose that took it to world space).
+    #[inline]
+    fn shape_occlusion(&self, hit: &Hit) -> f32 {
+        let Some(shape) = self.accel.shape_of(hit.instance) else {
+            return 1.0;
+        };
+        let inst = &self.frame.instances[hit.instance as usize];
+        let normal =
+            (inst.world_from_object().matrix3.transpose() * hit.normal).normalize_or_zero();
+        shape.ambient_occlusion(hit.object_point, normal)
+    }
+
     /// Radiance along a primary ray; `first` receives the first hit (for the AOVs) and
     /// `hit_something` whether anything was hit (alpha).
     #[inline]
@@ -199,7 +215,7 @@ impl Integrator<'_> {
                     }
                     None => 1.0,
                 };
-                direct += albedo * ambient * visible;
+                direct += albedo * ambient * (visible * self.shape_occlusion(hit));
             }
             color += direct * weight;
         }
@@ -239,5 +255,116 @@ impl Integrator<'_> {
             }
         }
         color
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Affine3A, Quat};
+
+    use super::*;
+    use crate::geometry::instance::Instance;
+    use crate::geometry::julia::{Julia, JuliaParams, JuliaSlice};
+    use crate::geometry::shape::Shape;
+    use crate::geometry::shapes::Sphere;
+    use crate::render::camera::{Camera, Projection};
+
+    /// Under ambient light alone, a white Lambert surface returns the ambient times the shape's
+    /// own occlusion: the Julia set's distance-estimated one (asked in object space through a
+    /// scaled, turned instance), 1 for a sphere.
+    #[test]
+    fn ambient_is_scaled_by_the_shapes_occlusion() {
+        let julia = Julia::new(JuliaParams {
+            c: [-0.125, -0.256, 0.847, 0.0895],
+            iterations: 12,
+            threshold: 1e-3,
+            pixel_angle: 0.0,
+            slice: JuliaSlice::default(),
+        })
+        .unwrap();
+        let shapes = vec![
+            Shape::Julia(julia.clone()),
+            Shape::Sphere(Sphere::new(0.5).unwrap()),
+        ];
+        let world_from_object = Affine3A::from_scale_rotation_translation(
+            Vec3::new(1.5, 1.0, 2.0),
+            Quat::from_rotation_x(0.4),
+            Vec3::ZERO,
+        );
+        let instances = vec![
+            Instance::new(0, 0, world_from_object).unwrap(),
+            Instance::new(1, 0, Affine3A::from_translation(Vec3::new(0.0, 6.0, 0.0))).unwrap(),
+        ];
+        let frame = Frame {
+            instances,
+            materials: vec![Material::diffuse(Vec3::ONE)],
+            lights: Vec::new(),
+            camera: Camera::look_at(
+                Vec3::Z * 6.0,
+                Vec3::ZERO,
+                Vec3::Y,
+                Projection::Perspective { fov_y_deg: 40.0 },
+                1.0,
+            )
+            .unwrap(),
+            background: Vec3::ZERO,
+            ambient: Vec3::splat(0.5),
+        };
+        let settings = RenderSettings {
+            max_depth: 0,
+            ..RenderSettings::default()
+        };
+        let accel = Accel::build(&shapes, &frame.instances);
+        let integrator = Integrator {
+            accel: &accel,
+            frame: &frame,
+            settings: &settings,
+        };
+        let key = SampleKey::new(0, 0, 0);
+        let (mut checked, mut darker) = (0, 0);
+        for i in 0..400 {
+            let (x, y) = ((i % 20) as f32 / 10.0 - 1.0, (i / 20) as f32 / 10.0 - 1.0);
+            let ray = Ray::new(Vec3A::new(x, y, 6.0), Vec3A::new(0.0, 0.0, -1.0));
+            let mut first = None;
+            let color = integrator.primary(
+                &ray,
+                &key,
+                0,
+                &mut Cost::default(),
+                &mut RayCounts::default(),
+                &mut first,
+            );
+            let Some(hit) = accel.closest_hit(&ray, 0.0, f32::INFINITY, &mut Cost::default())
+            else {
+                continue;
+            };
+            let object_ray = frame.instances[0].ray_to_object(&ray);
+            let h = julia
+                .intersect(&object_ray, 0.0, f32::INFINITY, &mut Cost::default())
+                .unwrap();
+            let ao = julia.ambient_occlusion(object_ray.at(h.t), h.normal);
+            assert_eq!(hit.instance, 0);
+            assert!(
+                (color - Vec3::splat(0.5 * ao)).abs().max_element() < 1e-4,
+                "{color} vs {ao}"
+            );
+            checked += 1;
+            darker += usize::from(ao < 0.9);
+        }
+        assert!(checked > 50 && darker > 5, "{checked} {darker}");
+        // The sphere: no occlusion of its own.
+        let ray = Ray::new(Vec3A::new(0.0, 6.0, 6.0), Vec3A::new(0.0, 0.0, -1.0));
+        let color = integrator.primary(
+            &ray,
+            &key,
+            0,
+            &mut Cost::default(),
+            &mut RayCounts::default(),
+            &mut None,
+        );
+        assert!(
+            (color - Vec3::splat(0.5)).abs().max_element() < 1e-6,
+            "{color}"
+        );
     }
 }

@@ -10,6 +10,8 @@
 //! through the parent's linear map); where the motion stops, a one-sided difference over a frame
 //! either side is used, and where it does not move at all, the identity.
 
+use std::borrow::Cow;
+
 use glam::{Affine3A, DAffine3, DMat3, DQuat, DVec3, Mat3A, Vec3, Vec3A};
 
 use super::aim::aim_rotation;
@@ -19,6 +21,8 @@ use super::{
     ProjectionSpec, RotationSpec, Scene, SceneError,
 };
 use crate::geometry::instance::Instance;
+use crate::geometry::julia::{Julia, JuliaParams, JuliaSlice};
+use crate::geometry::shape::Shape;
 use crate::interp::rotation_curve::Orientation;
 use crate::render::camera::{Camera, CameraError, Projection};
 use crate::render::frame::{Frame, RenderSettings};
@@ -165,6 +169,76 @@ impl Scene {
         })
     }
 
+    /// The shapes of frame `frame`, for a picture `height` pixels high seen by `camera` (the
+    /// frame's own, from [`Scene::at`]): the loaded shapes, with each Julia set rebuilt with its
+    /// parameters at that frame and its surface distance set to half a pixel's footprint.
+    /// Borrowed when nothing moves (no Julia set): no copy per frame.
+    pub fn shapes_at(
+        &self,
+        frame: u64,
+        camera: &Camera,
+        height: u32,
+    ) -> Result<Cow<'_, [Shape]>, SceneError> {
+        let pixel_angle = match camera.projection() {
+            Projection::Perspective { fov_y_deg } => {
+                2.0 * (0.5 * fov_y_deg.to_radians()).tan() / height.max(1) as f32
+            }
+            // Parallel rays: a pixel's footprint does not grow; the threshold alone applies.
+            Projection::Orthographic { .. } => 0.0,
+        };
+        self.shapes_with_pixel_angle(frame, pixel_angle)
+    }
+
+    /// [`Scene::shapes_at`] with the angular size of a pixel given.
+    pub(crate) fn shapes_with_pixel_angle(
+        &self,
+        frame: u64,
+        pixel_angle: f32,
+    ) -> Result<Cow<'_, [Shape]>, SceneError> {
+        if self.julia.is_empty() {
+            return Ok(Cow::Borrowed(&self.shapes));
+        }
+        let now = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
+        let mut shapes = self.shapes.clone();
+        for j in &self.julia {
+            let c = self.sample4(&j.c, &now, frame, &j.path.key("c_wxyz"), "julia `c_wxyz`")?;
+            let sp = j.path.key("slice");
+            let w0 = self.sample1(&j.w0, &now, frame, &sp.key("w0"), "julia slice `w0`")?;
+            let rotation = |r: &super::value::AnimatedRotation,
+                            field: &str|
+             -> Result<glam::Quat, SceneError> {
+                let what = format!("julia slice `{field}`");
+                match r
+                    .sample(now.t, now.frame, now.vars())
+                    .map_err(|e| self.value_error(&sp.key(field), frame, &now, &what, e))?
+                {
+                    Orientation::Rotation(q) => Ok(q.as_quat().normalize()),
+                    Orientation::Linear(_) => Err(self.eval_error(
+                        &sp.key(field),
+                        frame,
+                        &now,
+                        format!("{what} must be a rotation: a matrix-lerp track is not one between its keys"),
+                    )),
+                }
+            };
+            let params = JuliaParams {
+                c: [c.x as f32, c.y as f32, c.z as f32, c.w as f32],
+                iterations: j.iterations,
+                threshold: j.threshold,
+                pixel_angle,
+                slice: JuliaSlice {
+                    w0: w0 as f32,
+                    left: rotation(&j.left, "left")?,
+                    right: rotation(&j.right, "right")?,
+                },
+            };
+            let julia = Julia::new(params)
+                .map_err(|e| self.eval_error(&j.path, frame, &now, format!("julia: {e}")))?;
+            shapes[j.shape] = Shape::Julia(julia);
+        }
+        Ok(Cow::Owned(shapes))
+    }
+
     /// How frame `frame` is rendered with the scene's own `[render]` settings.
     pub fn render_settings(&self, frame: u64) -> RenderSettings {
         let s = &self.settings;
@@ -255,6 +329,18 @@ impl Scene {
         path: &FieldPath,
         what: &str,
     ) -> Result<DVec3, SceneError> {
+        v.sample(now.t, now.frame, now.vars())
+            .map_err(|e| self.value_error(path, frame, now, what, e))
+    }
+
+    fn sample4(
+        &self,
+        v: &super::value::AnimatedVec4,
+        now: &Instant,
+        frame: u64,
+        path: &FieldPath,
+        what: &str,
+    ) -> Result<glam::DVec4, SceneError> {
         v.sample(now.t, now.frame, now.vars())
             .map_err(|e| self.value_error(path, frame, now, what, e))
     }

@@ -234,6 +234,33 @@ pub enum ShapeFile {
         path: String,
         smooth: Option<bool>,
     },
+    /// The quaternion Julia set `z <- z^2 + c`, sliced to 3D (DESIGN.md §4).
+    Julia(Box<JuliaFile>),
+}
+
+/// `shape = { julia = { c_wxyz = [...], iterations = 10, threshold = 1e-3, slice = {...} } }`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JuliaFile {
+    /// `c = w + x i + y j + z k`: a 4-vector, formula or vector track.
+    pub c_wxyz: VectorFile,
+    /// The iteration limit (default 10).
+    pub iterations: Option<u32>,
+    /// The smallest surface distance, object units (default 1e-3); the distance also grows
+    /// with the distance from the camera, as half a pixel's footprint.
+    pub threshold: Option<f64>,
+    /// Which 3D slice of the 4D set (default the `k = 0` slice).
+    pub slice: Option<SliceFile>,
+}
+
+/// `slice = { w0 = 0.0, left = { quat_wxyz = [1, 0, 0, 0] }, right = ... }`: object-space
+/// `(x, y, z)` is the quaternion `left * (x + y i + z j + w0 k) * right`; every field animated.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SliceFile {
+    pub w0: Option<ScalarFile>,
+    pub left: Option<RotationFile>,
+    pub right: Option<RotationFile>,
 }
 
 impl ShapeFile {
@@ -248,6 +275,7 @@ impl ShapeFile {
             ShapeFile::Cone { .. } => "cone",
             ShapeFile::Torus { .. } => "torus",
             ShapeFile::Mesh { .. } => "mesh",
+            ShapeFile::Julia(_) => "julia",
         }
     }
 }

@@ -4,7 +4,7 @@
 //! value that can move is an *animated value*: a constant, a keyframe track, or a formula of `t`
 //! (DESIGN.md §4).
 //!
-//! - [`file`]: the TOML schema as serde reads it; [`value`]: the animated values' file forms and
+//! - [`mod@file`]: the TOML schema as serde reads it; [`value`]: the animated values' file forms and
 //!   their compiled samplers.
 //! - [`load`]: validation of a file into an immutable [`Scene`], every error a [`Diagnostic`]
 //!   with the file, line and column ([`diagnostic`]).
@@ -132,6 +132,8 @@ pub struct Scene {
     pub(crate) camera: CameraSpec,
     pub(crate) background: AnimatedVec3,
     pub(crate) ambient: AnimatedVec3,
+    /// The Julia sets, whose parameters move: their shapes are rebuilt per frame.
+    pub(crate) julia: Vec<JuliaSpec>,
 }
 
 /// One object's place at one frame, in f64 (what `inbetween sample` prints).
@@ -162,7 +164,9 @@ impl Scene {
         &self.settings
     }
 
-    /// The shapes the frames' instances name (built once: meshes carry their BVH).
+    /// The shapes the frames' instances name, as loaded (built once: meshes carry their BVH).
+    /// Julia sets here have their parameters at the scene's first frame; [`Scene::shapes_at`]
+    /// gives every frame's.
     pub fn shapes(&self) -> &[Shape] {
         &self.shapes
     }
@@ -300,6 +304,19 @@ pub(crate) enum LightKindSpec {
         radius: AnimatedScalar,
         intensity: AnimatedVec3,
     },
+}
+
+/// A Julia set's animated parameters; `shape` indexes `Scene::shapes`.
+#[derive(Debug, Clone)]
+pub(crate) struct JuliaSpec {
+    pub shape: usize,
+    pub c: value::AnimatedVec4,
+    pub iterations: u32,
+    pub threshold: f32,
+    pub w0: AnimatedScalar,
+    pub left: AnimatedRotation,
+    pub right: AnimatedRotation,
+    pub path: FieldPath,
 }
 
 #[derive(Debug, Clone)]

@@ -513,3 +513,61 @@ fn meshes_load_relative_to_the_scene_file() {
     assert_eq!(scene.shapes().len(), 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn julia_parameters_are_animated_values() {
+    let body = r#"
+[[objects]]
+name = "j"
+[objects.shape.julia]
+c_wxyz = "[-0.2 + 0.1 * t, 0.6, 0.2, 0.2]"
+iterations = 9
+threshold = 0.002
+slice = { w0 = "0.5 * t", left = { axis_deg = [0, 0, 1], angle_deg = "90 * t" } }
+"#;
+    let scene = load(body).unwrap();
+    let frame = scene.at(10).unwrap();
+    let shapes = scene.shapes_at(10, &frame.camera, 18).unwrap();
+    let crate::geometry::shape::Shape::Julia(j) = &shapes[0] else {
+        panic!("a Julia set");
+    };
+    let p = j.params();
+    assert!((p.c[0] - (-0.2 + 0.1)).abs() < 1e-6, "{:?}", p.c);
+    assert_eq!((p.iterations, p.threshold), (9, 0.002));
+    assert!((p.slice.w0 - 0.5).abs() < 1e-6);
+    let expect = glam::Quat::from_axis_angle(glam::Vec3::Z, 90f32.to_radians());
+    assert!(p.slice.left.dot(expect).abs() > 1.0 - 1e-6);
+    assert_eq!(p.slice.right, glam::Quat::IDENTITY);
+    // The surface distance follows the pixel: 2 tan(fov / 2) / height.
+    let fov = 40f32.to_radians();
+    assert!((p.pixel_angle - 2.0 * (fov / 2.0).tan() / 18.0).abs() < 1e-6);
+    // Scenes without a Julia set lend their shapes, they do not copy them.
+    let plain = load("[[objects]]\nname = \"s\"\nshape = { sphere = { radius = 1 } }\n").unwrap();
+    let f = plain.at(0).unwrap();
+    assert!(matches!(
+        plain.shapes_at(0, &f.camera, 18).unwrap(),
+        std::borrow::Cow::Borrowed(_)
+    ));
+}
+
+#[test]
+fn julia_errors_have_places() {
+    let (msg, _, _) =
+        error("[[objects]]\nname = \"j\"\nshape = { julia = { c_wxyz = [0, 0, 0] } }\n");
+    assert!(msg.contains("4 numbers"), "{msg}");
+    let (msg, _, _) = error(
+        "[[objects]]\nname = \"j\"\nshape = { julia = { c_wxyz = [0, 0, 0, 0], iterations = 0 } }\n",
+    );
+    assert!(msg.contains("iterations"), "{msg}");
+    let (msg, _, _) = error(
+        "[[objects]]\nname = \"j\"\nshape = { julia = { c_wxyz = [0, 0, 0, 0], slice = { left = { look_at = [0, 0, 0] } } } }\n",
+    );
+    assert!(msg.contains("not an aim"), "{msg}");
+    let body = "[[objects]]\nname = \"j\"\nshape = { julia = { c_wxyz = [0, 0, 0, 0], slice = { left = { interpolate = \"matrix-lerp\", keys = [ { t = 0, matrix = [[1, 0, 0], [0, 1, 0], [0, 0, 1]] }, { t = 1, matrix = [[1, 0, 0], [0, 0, -1], [0, 1, 0]] } ] } } } }\n";
+    let (msg, _, col) = error(body);
+    assert!(msg.contains("must stay a rotation"), "{msg}");
+    assert_eq!(
+        col,
+        Some(body.find("\"matrix-lerp\"").unwrap() - body.find("shape").unwrap() + 1)
+    );
+}

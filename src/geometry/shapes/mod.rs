@@ -75,6 +75,20 @@ pub enum ShapeError {
          (horn and spindle tori are not supported)"
     )]
     SelfIntersecting { major: f32, minor: f32 },
+    #[error("{shape}: {param} = {value} is outside the supported range {min} to {max}")]
+    NotInRange {
+        shape: &'static str,
+        param: &'static str,
+        value: f32,
+        min: f32,
+        max: f32,
+    },
+    #[error("{shape}: {param} must be a unit quaternion, got length {length}")]
+    NotUnit {
+        shape: &'static str,
+        param: &'static str,
+        length: f32,
+    },
 }
 
 fn check_size(shape: &'static str, param: &'static str, value: f32) -> Result<f32, ShapeError> {
@@ -119,7 +133,7 @@ fn in_range(t: f32, t_min: f32, t_max: f32) -> bool {
 /// bit-identical on every platform (no libm), and free of branches: 11 ns against 41 ns for
 /// `f32::atan2` on random inputs (a micro-benchmark on the development machine).
 #[inline]
-fn atan2_turns(y: f32, x: f32) -> f32 {
+pub(crate) fn atan2_turns(y: f32, x: f32) -> f32 {
     let (ax, ay) = (x.abs(), y.abs());
     let a = ax.min(ay) / ax.max(ay).max(f32::MIN_POSITIVE); // in [0, 1], 0 for (0, 0)
     // Above tan(π/8), atan(a) = π/4 + atan((a - 1) / (a + 1)): written with k = 0 or 1, so
@@ -144,7 +158,7 @@ fn wrap_turn(a: f32) -> f32 {
 
 /// `φ / 2π` in `[0, 1]` for the angle about +y of the direction `(x, ·, z)` (module docs).
 #[inline]
-fn turn_about_y(x: f32, z: f32) -> f32 {
+pub(crate) fn turn_about_y(x: f32, z: f32) -> f32 {
     wrap_turn(atan2_turns(-z, x))
 }
 

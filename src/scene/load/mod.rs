@@ -10,6 +10,7 @@
 //!
 //! Nothing is rendered or written: a bad scene fails before any frame.
 
+mod julia;
 mod light;
 mod material;
 mod object;
@@ -291,10 +292,17 @@ impl Loader<'_> {
         let mut shapes: Vec<Shape> = Vec::new();
         let mut meshes: BTreeMap<(PathBuf, bool), Arc<Mesh>> = BTreeMap::new();
         let mut default_material: Option<u32> = None;
+        let mut julia = Vec::new();
         let mut objects = Vec::with_capacity(file.objects.len());
         for (i, o) in file.objects.iter().enumerate() {
             let p = root.key("objects").index(i);
             let shape = match &o.shape {
+                Some(s @ ShapeFile::Julia(_)) => {
+                    let (shape, spec) = self.julia(s, shapes.len(), &vars, &p.key("shape"))?;
+                    shapes.push(shape);
+                    julia.push(spec);
+                    Some((shapes.len() - 1) as u32)
+                }
                 Some(s) => {
                     shapes.push(self.shape(s, &p.key("shape"), &mut meshes)?);
                     Some((shapes.len() - 1) as u32)
@@ -347,7 +355,7 @@ impl Loader<'_> {
             "ambient",
         )?;
 
-        Ok(Scene {
+        let mut scene = Scene {
             file: self.file.to_path_buf(),
             text: self.text.to_owned(),
             hash: fnv1a(self.text.as_bytes()),
@@ -362,7 +370,14 @@ impl Loader<'_> {
             camera,
             background,
             ambient,
-        })
+            julia,
+        };
+        // Julia sets were placeholders until the scene could be sampled: their first frame's.
+        if !scene.julia.is_empty() {
+            let first = scene.settings.frames.first;
+            scene.shapes = scene.shapes_with_pixel_angle(first, 0.0)?.into_owned();
+        }
+        Ok(scene)
     }
 
     fn settings(&self, r: &RenderFile, p: &FieldPath) -> Result<SceneSettings> {

@@ -75,6 +75,13 @@ impl Loader<'_> {
                 )
                 .map_err(|e| at("minor_radius", e))?,
             ),
+            ShapeFile::Julia(_) => {
+                // Its parameters move: `Loader::julia` builds it with them.
+                return Err(self.error(
+                    &p,
+                    "a Julia set's shape is built with its animated parameters",
+                ));
+            }
             ShapeFile::Mesh { path, smooth } => {
                 let folder = self.file.parent().unwrap_or(Path::new(""));
                 let full = folder.join(path);
