@@ -22,8 +22,8 @@ use std::time::{Duration, Instant};
 
 use super::CliError;
 use crate::output::image::{
-    ExrOptions, ExrPrecision, ImageError, Metadata, PngOptions, verify_image,
-    write_exr_with_metadata, write_png_with_metadata,
+    ExrOptions, ExrPrecision, ImageError, PngOptions, verify_image, write_exr_with_metadata,
+    write_png_with_metadata,
 };
 use crate::output::memory::peak_memory_bytes;
 use crate::output::sequence::{OutputPattern, Shard, parse_frames};
@@ -200,10 +200,6 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
         }
     }
 
-    let settings_text = format!(
-        "{width}x{height} samples={samples} max_depth={} seed={} exposure={}",
-        base.max_depth, s.seed, s.exposure
-    );
     let scene_name = match &plan.scene {
         SceneSource::File(p) => p.display().to_string(),
         SceneSource::BuiltIn => DEFAULT_SCENE_NAME.to_owned(),
@@ -269,24 +265,10 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             failed.push((frame, why));
             continue;
         }
-        let mut meta = Metadata::new();
+        let meta = scene
+            .frame_metadata(&scene_name, frame, &settings)
+            .map_err(|e| CliError::Failed(format!("frame metadata: {e}")))?;
         let t = scene.time_of(frame);
-        let fields = [
-            (
-                "Software",
-                format!("inbetween {}", env!("CARGO_PKG_VERSION")),
-            ),
-            ("inbetween:version", env!("CARGO_PKG_VERSION").to_owned()),
-            ("inbetween:scene", scene_name.clone()),
-            ("inbetween:scene_hash", scene.hash_hex()),
-            ("inbetween:frame", frame.to_string()),
-            ("inbetween:time", format!("{t:?}")),
-            ("inbetween:settings", settings_text.clone()),
-        ];
-        for (k, v) in fields {
-            meta.insert(k, v)
-                .map_err(|e| CliError::Failed(format!("frame metadata: {e}")))?;
-        }
         let mut written = Vec::new();
         let mut write = || -> Result<(), ImageError> {
             if let Some(p) = &files.png {

@@ -41,6 +41,7 @@ pub mod animate;
 pub mod diagnostic;
 pub mod file;
 pub mod load;
+pub mod provenance;
 pub mod value;
 
 use std::path::{Path, PathBuf};
