@@ -36,6 +36,7 @@
 
 pub mod cli;
 pub mod geometry;
+pub mod golden;
 pub mod interp;
 pub mod output;
 pub mod render;

@@ -11,10 +11,13 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use inbetween::cli::check::CheckPlan;
+use inbetween::cli::compare::ComparePlan;
 use inbetween::cli::demo::{DemoPlan, DemoScene, parse_aovs};
+use inbetween::cli::golden::{DEFAULT_MANIFEST, DEFAULT_REPORT, GoldenAction, GoldenPlan};
 use inbetween::cli::render::{Formats, RenderPlan, SceneSource};
 use inbetween::cli::sample::{SampleFormat, SamplePlan};
 use inbetween::cli::{self, CliError, InterpPlan, TableFormat};
+use inbetween::golden::Thresholds;
 use inbetween::interp::euler::EulerSeq;
 use inbetween::interp::rotation_curve::RotationMode;
 use inbetween::output::sequence::Shard;
@@ -85,6 +88,54 @@ enum Command {
     },
     /// Validate a scene and print a summary (frames, time range, objects, lights).
     Check { scene: PathBuf },
+    /// Golden-image tests: render a manifest's tests and compare them with their goldens
+    /// (`check`), or write the goldens (`bless`, refused when CI is set).
+    Golden {
+        #[command(subcommand)]
+        action: GoldenCommand,
+    },
+    /// Compare golden images with new ones: two files, two folders (matched by file name) or
+    /// two frame patterns such as frame_####.png (matched by frame number).
+    ///
+    /// PNGs are compared as their stored sRGB codes (0..1), EXRs as their linear values. A pixel
+    /// fails when a channel differs by more than --fail; the image fails when more than
+    /// --failpercent of its pixels fail, a value differs by more than --hardfail, a value is NaN
+    /// or infinite, or the sizes or channels differ. Exit codes: 0 pass (warnings allowed),
+    /// 1 failure (a missing golden included), 2 bad usage or an unreadable file.
+    Compare {
+        /// The golden image, folder or frame pattern.
+        golden: PathBuf,
+        /// The new image, folder or frame pattern.
+        actual: PathBuf,
+        /// A pixel fails when any channel differs by more than this (0.004: one 8-bit code).
+        #[arg(long, default_value_t = inbetween::golden::DEFAULT_FAIL)]
+        fail: f32,
+        /// The image fails when more than this percentage of its pixels fail.
+        #[arg(long, default_value_t = 0.0)]
+        failpercent: f32,
+        /// The image fails when any value differs by more than this (default: infinity).
+        #[arg(long)]
+        hardfail: Option<f32>,
+        /// A pixel warns when any channel differs by more than this (default: --fail's value).
+        #[arg(long)]
+        warn: Option<f32>,
+        /// The image warns when more than this percentage of its pixels warn.
+        #[arg(long, default_value_t = 0.0)]
+        warnpercent: f32,
+        /// Write the difference as a PNG (for folders and patterns: a folder, one image per
+        /// failing or warning frame).
+        #[arg(long, value_name = "FILE")]
+        diff: Option<PathBuf>,
+        /// Multiply the difference by this in the --diff image.
+        #[arg(long, default_value_t = 16.0)]
+        scale: f32,
+        /// Write the --diff image as a heat map of each pixel's error relative to --fail.
+        #[arg(long)]
+        heatmap: bool,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the samples of a rotation track, for one or more interpolation modes.
     ///
     /// Without --key, the lecture's example: identity at t = 0 to 120° about (1, 1, 1) at t = 4.
@@ -230,6 +281,70 @@ fn demo_plan(
     })
 }
 
+#[derive(Subcommand)]
+enum GoldenCommand {
+    /// Render every test's frames and compare them with the goldens; write a report (HTML,
+    /// JSON, JUnit XML). Exit 1 when a frame fails.
+    Check {
+        /// Only these tests (default: all).
+        tests: Vec<String>,
+        #[arg(long, default_value = DEFAULT_MANIFEST)]
+        manifest: PathBuf,
+        /// Where the report and the new renders go.
+        #[arg(long, default_value = DEFAULT_REPORT)]
+        report: PathBuf,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Write goldens for the named tests (default: all): only missing or failing frames
+    /// unless --force. Refused when the environment variable CI is set.
+    Bless {
+        tests: Vec<String>,
+        #[arg(long)]
+        manifest: Option<PathBuf>,
+        /// Only these frames (N, A-B, A-B:STEP, comma lists) of the tests' frames.
+        #[arg(long)]
+        frames: Option<String>,
+        /// Rewrite goldens that still pass.
+        #[arg(long)]
+        force: bool,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn golden_plan(action: GoldenCommand) -> Result<GoldenPlan, CliError> {
+    let (manifest, tests, action, threads) = match action {
+        GoldenCommand::Check {
+            tests,
+            manifest,
+            report,
+            threads,
+        } => (manifest, tests, GoldenAction::Check { report }, threads),
+        GoldenCommand::Bless {
+            tests,
+            manifest,
+            frames,
+            force,
+            threads,
+        } => (
+            manifest.unwrap_or_else(|| PathBuf::from(DEFAULT_MANIFEST)),
+            tests,
+            GoldenAction::Bless { frames, force },
+            threads,
+        ),
+    };
+    if threads == Some(0) {
+        return Err(CliError::Usage("--threads must be at least 1".into()));
+    }
+    Ok(GoldenPlan {
+        manifest,
+        tests,
+        action,
+        threads,
+    })
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum SampleFormatArg {
     Json,
@@ -352,6 +467,43 @@ fn interp_plan(
     })
 }
 
+#[allow(clippy::too_many_arguments)]
+fn compare_plan(
+    golden: PathBuf,
+    actual: PathBuf,
+    fail: f32,
+    failpercent: f32,
+    hardfail: Option<f32>,
+    warn: Option<f32>,
+    warnpercent: f32,
+    diff: Option<PathBuf>,
+    scale: f32,
+    heatmap: bool,
+    json: bool,
+) -> Result<ComparePlan, CliError> {
+    let thresholds = Thresholds {
+        fail,
+        fail_percent: failpercent,
+        hard_fail: hardfail.unwrap_or(f32::INFINITY),
+        warn: warn.unwrap_or(fail),
+        warn_percent: warnpercent,
+    };
+    thresholds.validate().map_err(CliError::Usage)?;
+    if heatmap && diff.is_none() {
+        return Err(CliError::Usage(
+            "--heatmap needs --diff FILE (where to write it)".into(),
+        ));
+    }
+    Ok(ComparePlan {
+        thresholds,
+        diff,
+        scale,
+        heatmap,
+        json,
+        ..ComparePlan::new(golden, actual)
+    })
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
     let result = match args.command {
@@ -418,6 +570,45 @@ fn main() -> ExitCode {
             let mut out = stdout.lock();
             cli::check::check(&CheckPlan { scene }, &mut out).and_then(|()| Ok(out.flush()?))
         }
+        Command::Golden { action } => golden_plan(action).and_then(|plan| {
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            let r = cli::golden::golden(&plan, &mut out);
+            out.flush()?;
+            r
+        }),
+        Command::Compare {
+            golden,
+            actual,
+            fail,
+            failpercent,
+            hardfail,
+            warn,
+            warnpercent,
+            diff,
+            scale,
+            heatmap,
+            json,
+        } => compare_plan(
+            golden,
+            actual,
+            fail,
+            failpercent,
+            hardfail,
+            warn,
+            warnpercent,
+            diff,
+            scale,
+            heatmap,
+            json,
+        )
+        .and_then(|plan| {
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::new(stdout.lock());
+            let r = cli::compare::compare(&plan, &mut out);
+            out.flush()?;
+            r
+        }),
         Command::Interp {
             mode,
             keys,

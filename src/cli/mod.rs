@@ -7,7 +7,9 @@ use std::io;
 use thiserror::Error;
 
 pub mod check;
+pub mod compare;
 pub mod demo;
+pub mod golden;
 pub mod interp;
 pub mod render;
 pub mod sample;

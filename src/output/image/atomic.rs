@@ -30,7 +30,7 @@ impl Drop for TempFile {
 
 /// Writes `bytes` to `path` through a synced temporary file in the same folder and a rename
 /// (module docs). The folder must exist.
-pub(super) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
     let Some(file_name) = path.file_name() else {
         return Err(ImageError::Unsupported {
             path: path.to_path_buf(),

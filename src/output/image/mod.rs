@@ -43,6 +43,7 @@ use thiserror::Error;
 use crate::render::film::{Film, FilmError, MAX_DIMENSION};
 
 mod atomic;
+pub use atomic::write_atomically as write_bytes_atomically;
 mod exr;
 mod exr_header;
 mod metadata;
