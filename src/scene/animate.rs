@@ -582,12 +582,35 @@ impl Scene {
             self.sample1(a, now, frame, &p.key(f), &what)
                 .map(|x| x as f32)
         };
-        let pattern = match &m.pattern {
+        let material = m.assemble(v, s)?;
+        material
+            .validate()
+            .map_err(|e| self.eval_error(p, frame, now, format!("{what}: {e}")))?;
+        Ok(material)
+    }
+}
+
+impl MaterialSpec {
+    /// The material, when none of its values moves.
+    pub(crate) fn constant_material(&self) -> Option<Material> {
+        self.assemble(
+            |a: &AnimatedVec3, _| a.as_constant().map(to_vec3).ok_or(()),
+            |a: &AnimatedScalar, _| a.as_constant().map(|x| x as f32).ok_or(()),
+        )
+        .ok()
+    }
+
+    /// The material whose colours `v` and numbers `s` give (each told the field it is for).
+    fn assemble<E>(
+        &self,
+        v: impl Fn(&AnimatedVec3, &'static str) -> Result<Vec3, E>,
+        s: impl Fn(&AnimatedScalar, &'static str) -> Result<f32, E>,
+    ) -> Result<Material, E> {
+        let pattern = match &self.pattern {
             None => Pattern::None,
-            Some(pat) => {
-                let scale = s(&pat.scale, "pattern")?;
-                let other = v(&pat.other, "pattern")?;
-                match pat.kind {
+            Some(p) => {
+                let (scale, other) = (s(&p.scale, "pattern")?, v(&p.other, "pattern")?);
+                match p.kind {
                     PatternKind::Checker { space } => Pattern::Checker {
                         scale,
                         other,
@@ -607,63 +630,16 @@ impl Scene {
                 }
             }
         };
-        let material = Material {
-            albedo: v(&m.albedo, "albedo")?,
+        Ok(Material {
+            albedo: v(&self.albedo, "albedo")?,
             pattern,
-            specular: s(&m.specular, "specular")?,
-            shininess: s(&m.shininess, "shininess")?,
-            mirror: s(&m.mirror, "mirror")?,
-            mirror_tint: v(&m.mirror_tint, "mirror_tint")?,
-            transmission: s(&m.transmission, "transmission")?,
-            ior: s(&m.ior, "ior")?,
-            emission: v(&m.emission, "emission")?,
-        };
-        material
-            .validate()
-            .map_err(|e| self.eval_error(p, frame, now, format!("{what}: {e}")))?;
-        Ok(material)
-    }
-}
-
-impl MaterialSpec {
-    /// The material, when none of its values moves.
-    pub(crate) fn constant_material(&self) -> Option<Material> {
-        let v = |a: &AnimatedVec3| a.as_constant().map(to_vec3);
-        let s = |a: &AnimatedScalar| a.as_constant().map(|x| x as f32);
-        let pattern = match &self.pattern {
-            None => Pattern::None,
-            Some(p) => {
-                let (scale, other) = (s(&p.scale)?, v(&p.other)?);
-                match p.kind {
-                    PatternKind::Checker { space } => Pattern::Checker {
-                        scale,
-                        other,
-                        space,
-                    },
-                    PatternKind::Stripes { space, axis } => Pattern::Stripes {
-                        scale,
-                        other,
-                        axis,
-                        space,
-                    },
-                    PatternKind::Grid { ref width } => Pattern::Grid {
-                        scale,
-                        width: s(width)?,
-                        other,
-                    },
-                }
-            }
-        };
-        Some(Material {
-            albedo: v(&self.albedo)?,
-            pattern,
-            specular: s(&self.specular)?,
-            shininess: s(&self.shininess)?,
-            mirror: s(&self.mirror)?,
-            mirror_tint: v(&self.mirror_tint)?,
-            transmission: s(&self.transmission)?,
-            ior: s(&self.ior)?,
-            emission: v(&self.emission)?,
+            specular: s(&self.specular, "specular")?,
+            shininess: s(&self.shininess, "shininess")?,
+            mirror: s(&self.mirror, "mirror")?,
+            mirror_tint: v(&self.mirror_tint, "mirror_tint")?,
+            transmission: s(&self.transmission, "transmission")?,
+            ior: s(&self.ior, "ior")?,
+            emission: v(&self.emission, "emission")?,
         })
     }
 }
