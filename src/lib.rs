@@ -4,9 +4,15 @@
 //! scene.toml ──load──▶ Scene ──at(t)──▶ Frame ──build──▶ Accel ──render──▶ Film ──write──▶ PNG / EXR / movie
 //! ```
 //!
-//! This release holds the first layer, the interpolation core ([`interp`]): every rotation
-//! representation and interpolant of the classic lecture on orientation interpolation, position
-//! curves, keyframe tracks and formulas of time. The command-line front end lives in [`cli`].
+//! - [`interp`]: the interpolation core: every rotation representation and interpolant of the
+//!   classic lecture on orientation interpolation, position curves, keyframe tracks, formulas.
+//! - [`geometry`] and [`render`]: shapes (analytic, meshes, the quaternion Julia set), the
+//!   two-level BVH, camera, materials, lights, the Whitted integrator, the film.
+//! - [`scene`]: the TOML scene file, validated with file positions, and `Scene::at(frame)`.
+//! - [`output`]: PNG and EXR with provenance metadata, frame lists and shards.
+//! - [`golden`]: image comparison and the golden-image checks.
+//! - [`cli`]: the commands behind the binary.
+//!
 //! See ARCHITECTURE.md for the layers, the conventions and the decisions behind them.
 //!
 //! A turntable and a keyed tumble, sampled per frame:
