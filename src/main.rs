@@ -73,6 +73,9 @@ enum Command {
         /// Print rays per second, time per frame and peak memory.
         #[arg(long)]
         stats: bool,
+        /// After the last frame, assemble the PNG frames into a looping animated GIF (.gif).
+        #[arg(long, value_name = "FILE")]
+        movie: Option<PathBuf>,
     },
     /// Print the interpolation core's answer per frame and object, without rendering.
     Sample {
@@ -364,6 +367,7 @@ fn render_plan(
     skip_existing: bool,
     preview: bool,
     stats: bool,
+    movie: Option<PathBuf>,
 ) -> Result<RenderPlan, CliError> {
     let scene = match scene {
         Some(p) => SceneSource::File(p),
@@ -408,6 +412,7 @@ fn render_plan(
         preview,
         stats,
         progress: true,
+        movie,
         ..RenderPlan::new(scene)
     })
 }
@@ -519,6 +524,7 @@ fn main() -> ExitCode {
             skip_existing,
             preview,
             stats,
+            movie,
         } => render_plan(
             scene,
             frames,
@@ -531,6 +537,7 @@ fn main() -> ExitCode {
             skip_existing,
             preview,
             stats,
+            movie,
         )
         .and_then(|plan| {
             // The first Ctrl-C stops cleanly (the frame in flight is dropped, nothing partial

@@ -14,6 +14,11 @@
 //! rows; the frame in flight is dropped, nothing partial is written, and the command returns
 //! [`CliError::Interrupted`] (exit code 130). A frame that fails (a write error, a non-finite
 //! pixel) does not stop the others; the command then fails with exit code 1 naming them.
+//!
+//! `--movie FILE` (a `.gif`, [`crate::output::movie`]) assembles the PNG frames of every frame
+//! of the plan, rendered or skipped, in order, once all of them succeeded. It is checked before
+//! anything is rendered: the extension, the frame rate, that PNG frames are written, and that
+//! there is no `--shard` (a shard holds only part of the sequence).
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -26,6 +31,7 @@ use crate::output::image::{
     write_png_with_metadata,
 };
 use crate::output::memory::peak_memory_bytes;
+use crate::output::movie::{MovieKind, check_gif_fps, movie_kind_for, write_gif};
 use crate::output::sequence::{OutputPattern, Shard, parse_frames};
 use crate::render::frame::{RenderError, RenderSettings};
 use crate::render::renderer::render_cancellable;
@@ -70,6 +76,8 @@ pub struct RenderPlan {
     pub stats: bool,
     /// Draw a progress bar (on a terminal) instead of a line per frame.
     pub progress: bool,
+    /// Assemble the PNG frames into this movie (a `.gif`) after the last frame.
+    pub movie: Option<PathBuf>,
 }
 
 impl RenderPlan {
@@ -88,6 +96,7 @@ impl RenderPlan {
             preview: false,
             stats: false,
             progress: false,
+            movie: None,
         }
     }
 }
@@ -143,6 +152,30 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
         Formats { png: !exr, exr }
     });
+    // The movie, checked before any work.
+    if let Some(movie) = &plan.movie {
+        let usage = |e: crate::output::movie::MovieError| CliError::Usage(format!("--movie: {e}"));
+        let first = frames.first().copied().unwrap_or(0);
+        match movie_kind_for(movie, &pattern.ffmpeg_pattern("png"), first, s.fps).map_err(usage)? {
+            MovieKind::Gif => check_gif_fps(s.fps, movie).map_err(usage)?,
+        }
+        if plan.shard.is_some() {
+            return Err(CliError::Usage(
+                "--movie cannot be used with --shard: a shard renders only part of the \
+                 sequence; render the shards without --movie, then, once all of them have \
+                 finished, run the render once more without --shard, with --skip-existing \
+                 --movie FILE (it skips every frame and assembles the movie)"
+                    .into(),
+            ));
+        }
+        if !formats.png {
+            return Err(CliError::Usage(
+                "--movie is assembled from the PNG frames, but only EXR is written; add png \
+                 (--format png,exr)"
+                    .into(),
+            ));
+        }
+    }
     let outputs = |frame: u64| Outputs {
         png: formats
             .png
@@ -188,7 +221,7 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
     }
     // The output folders, so that an unwritable path fails before any work.
     if let Some(&first) = frames.first() {
-        for p in outputs(first).paths() {
+        for p in outputs(first).paths().chain(plan.movie.iter()) {
             if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).map_err(|e| {
                     CliError::Failed(format!(
@@ -350,12 +383,27 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             .iter()
             .map(|(f, why)| format!("frame {f}: {why}"))
             .collect();
+        let movie = match &plan.movie {
+            Some(m) => format!("\n{} was not written", m.display()),
+            None => String::new(),
+        };
         return Err(CliError::Failed(format!(
-            "{} of {} frames failed:\n  {}",
+            "{} of {} frames failed:\n  {}{movie}",
             failed.len(),
             frames.len(),
             list.join("\n  ")
         )));
+    }
+    if let Some(movie) = &plan.movie {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(CliError::Interrupted);
+        }
+        let pngs: Vec<PathBuf> = frames
+            .iter()
+            .filter_map(|&frame| outputs(frame).png)
+            .collect();
+        write_gif(&pngs, s.fps, movie).map_err(|e| CliError::Failed(e.to_string()))?;
+        writeln!(out, "wrote {} ({} frames)", movie.display(), pngs.len())?;
     }
     Ok(())
 }

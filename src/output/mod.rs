@@ -3,4 +3,5 @@
 pub mod aov;
 pub mod image;
 pub mod memory;
+pub mod movie;
 pub mod sequence;
