@@ -14,6 +14,7 @@ use inbetween::cli::check::CheckPlan;
 use inbetween::cli::compare::ComparePlan;
 use inbetween::cli::demo::{DemoPlan, DemoScene, parse_aovs};
 use inbetween::cli::golden::{DEFAULT_MANIFEST, DEFAULT_REPORT, GoldenAction, GoldenPlan};
+use inbetween::cli::plot::PlotPlan;
 use inbetween::cli::render::{Formats, RenderPlan, SceneSource};
 use inbetween::cli::sample::{SampleFormat, SamplePlan};
 use inbetween::cli::{self, CliError, InterpPlan, TableFormat};
@@ -88,6 +89,21 @@ enum Command {
         objects: Vec<String>,
         #[arg(long, value_enum, default_value_t = SampleFormatArg::Json)]
         format: SampleFormatArg,
+    },
+    /// Draw objects' angular speed (deg/s) and angle from their first plotted orientation
+    /// (deg) over time, as an SVG: chord interpolation (nlerp, matrix lerp) speeds up in the
+    /// middle of a segment, slerp does not.
+    Plot {
+        scene: PathBuf,
+        /// An object to plot (repeat for several; at least one).
+        #[arg(long = "object", value_name = "NAME", required = true)]
+        objects: Vec<String>,
+        /// Frames: N, A-B, A-B:STEP, or a comma list (default: the scene's range).
+        #[arg(long)]
+        frames: Option<String>,
+        /// The SVG file to write (only .svg for now).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
     },
     /// Validate a scene and print a summary (frames, time range, objects, lights).
     Check { scene: PathBuf },
@@ -571,6 +587,22 @@ fn main() -> ExitCode {
             let stdout = std::io::stdout();
             let mut out = std::io::BufWriter::new(stdout.lock());
             cli::sample::sample(&plan, &mut out).and_then(|()| Ok(out.flush()?))
+        }
+        Command::Plot {
+            scene,
+            objects,
+            frames,
+            out,
+        } => {
+            let plan = PlotPlan {
+                scene,
+                objects,
+                frames,
+                out,
+            };
+            let stdout = std::io::stdout();
+            let mut stdout = stdout.lock();
+            cli::plot::plot(&plan, &mut stdout).and_then(|()| Ok(stdout.flush()?))
         }
         Command::Check { scene } => {
             let stdout = std::io::stdout();

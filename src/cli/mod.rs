@@ -11,6 +11,7 @@ pub mod compare;
 pub mod demo;
 pub mod golden;
 pub mod interp;
+pub mod plot;
 pub mod render;
 pub mod sample;
 

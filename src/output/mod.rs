@@ -4,4 +4,5 @@ pub mod aov;
 pub mod image;
 pub mod memory;
 pub mod movie;
+pub mod plot;
 pub mod sequence;

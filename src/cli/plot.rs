@@ -1,0 +1,272 @@
+//! `inbetween plot`: each named object's angular speed and angle from its first plotted
+//! orientation over the frames, drawn as an SVG ([`crate::output::plot`]) — the lecture's
+//! point that interpolating along the chord (nlerp, matrix lerp) speeds up in the middle of a
+//! segment while slerp does not.
+//!
+//! The orientation at a frame is the pose's rotation or, for a matrix that is not one (matrix
+//! lerp), the nearest rotation of its 3x3, so every mode plots. The scene can be sampled at
+//! frames only, so the speed is the angle between consecutive listed frames over their time
+//! step, plotted at the midpoint time.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use glam::DQuat;
+
+use super::CliError;
+use crate::interp::rotation::{angle_between, nearest_rotation};
+use crate::output::plot::{PlotCurves, write_plot_svg};
+use crate::output::sequence::parse_frames;
+use crate::scene::Scene;
+use crate::scene::diagnostic::did_you_mean;
+
+/// What `inbetween plot` does.
+#[derive(Debug, Clone)]
+pub struct PlotPlan {
+    pub scene: PathBuf,
+    /// The objects to plot (at least one).
+    pub objects: Vec<String>,
+    /// A `--frames` list (default: the scene's whole range).
+    pub frames: Option<String>,
+    /// The SVG file to write.
+    pub out: PathBuf,
+}
+
+/// Checks the plan, samples the curves, writes the SVG and prints one line about it to `out`.
+pub fn plot(plan: &PlotPlan, out: &mut dyn Write) -> Result<(), CliError> {
+    let ext = plan.out.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !ext.eq_ignore_ascii_case("svg") {
+        return Err(CliError::Usage(format!(
+            "--out {}: only .svg is supported for now",
+            plan.out.display()
+        )));
+    }
+    let scene = Scene::load(&plan.scene)?;
+    let curves = sample_curves(&scene, &plan.objects, plan.frames.as_deref())?;
+    let title = format!(
+        "{}: angular speed and angle from the first frame",
+        plan.scene.file_name().map_or_else(
+            || plan.scene.display().to_string(),
+            |n| n.to_string_lossy().into_owned()
+        )
+    );
+    write_plot_svg(&plan.out, &title, &curves).map_err(|e| CliError::Failed(e.to_string()))?;
+    writeln!(
+        out,
+        "wrote {} ({} object{}, {} frames)",
+        plan.out.display(),
+        curves.len(),
+        if curves.len() == 1 { "" } else { "s" },
+        curves.first().map_or(0, |c| c.angle.len())
+    )?;
+    Ok(())
+}
+
+/// The curves of `objects` (in that order) over the `frames` list (default: the scene's range).
+pub fn sample_curves(
+    scene: &Scene,
+    objects: &[String],
+    frames: Option<&str>,
+) -> Result<Vec<PlotCurves>, CliError> {
+    if objects.is_empty() {
+        return Err(CliError::Usage("--object: name at least one object".into()));
+    }
+    let names: Vec<&str> = scene.object_names().collect();
+    for wanted in objects {
+        if !names.contains(&wanted.as_str()) {
+            let mut msg = format!("--object: the scene has no object named \"{wanted}\"");
+            if let Some(m) = did_you_mean(wanted, names.iter().copied()) {
+                msg.push_str(&format!("; did you mean \"{m}\"?"));
+            }
+            return Err(CliError::Usage(msg));
+        }
+    }
+    let range = scene.settings().frames;
+    let frames = match frames {
+        Some(spec) => {
+            parse_frames(spec, range).map_err(|e| CliError::Usage(format!("--frames: {e}")))?
+        }
+        None => range.all(),
+    };
+    // rotations[i] = (t, q) per frame of object i.
+    let mut rotations: Vec<Vec<(f64, DQuat)>> =
+        vec![Vec::with_capacity(frames.len()); objects.len()];
+    for &frame in &frames {
+        let t = scene.time_of(frame);
+        let poses = scene.poses(frame)?;
+        for (i, wanted) in objects.iter().enumerate() {
+            let pose = poses
+                .iter()
+                .find(|p| &p.name == wanted)
+                .expect("names checked above");
+            let q = match pose.rotation {
+                Some(q) => q,
+                None => nearest_rotation(&pose.world_from_object.matrix3).ok_or_else(|| {
+                    CliError::Failed(format!(
+                        "frame {frame}: object \"{wanted}\" has a non-finite matrix"
+                    ))
+                })?,
+            };
+            rotations[i].push((t, q));
+        }
+    }
+    Ok(objects
+        .iter()
+        .zip(&rotations)
+        .map(|(name, rs)| curves_of(name, rs))
+        .collect())
+}
+
+/// Speed between consecutive samples (at the midpoint time) and angle from the first sample.
+fn curves_of(name: &str, rs: &[(f64, DQuat)]) -> PlotCurves {
+    let speed = rs
+        .windows(2)
+        .filter(|w| w[1].0 > w[0].0)
+        .map(|w| {
+            let (t0, q0) = w[0];
+            let (t1, q1) = w[1];
+            (
+                0.5 * (t0 + t1),
+                angle_between(q0, q1).to_degrees() / (t1 - t0),
+            )
+        })
+        .collect();
+    let angle = match rs.first() {
+        Some(&(_, first)) => rs
+            .iter()
+            .map(|&(t, q)| (t, angle_between(first, q).to_degrees()))
+            .collect(),
+        None => Vec::new(),
+    };
+    PlotCurves {
+        name: name.to_owned(),
+        speed,
+        angle,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::plot::tests::has_text;
+    use std::path::Path;
+
+    /// Two objects between the same two keys 170 degrees apart, one nlerp, one slerp, and one
+    /// matrix lerp (not a rotation in between: it plots through the nearest rotation).
+    const SCENE: &str = r#"
+[render]
+resolution = [32, 18]
+fps = 10
+frames = [0, 30]
+samples = 1
+[camera]
+position = [0, 2, 8]
+look_at = [0, 0, 0]
+
+[[objects]]
+name = "chord"
+[objects.rotate]
+interpolate = "nlerp"
+keys = [
+  { t = 0.0, quat_wxyz = [1.0, 0.0, 0.0, 0.0] },
+  { t = 3.0, axis_deg = [0.0, 0.0, -1.0], angle_deg = 170.0 },
+]
+
+[[objects]]
+name = "arc"
+[objects.rotate]
+interpolate = "slerp"
+keys = [
+  { t = 0.0, quat_wxyz = [1.0, 0.0, 0.0, 0.0] },
+  { t = 3.0, axis_deg = [0.0, 0.0, -1.0], angle_deg = 170.0 },
+]
+"#;
+
+    fn scene() -> Scene {
+        Scene::from_text(SCENE, Path::new("test.toml")).unwrap()
+    }
+
+    fn names(v: &[&str]) -> Vec<String> {
+        v.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn slerp_turns_evenly_and_nlerp_speeds_up_in_the_middle() {
+        let curves = sample_curves(&scene(), &names(&["chord", "arc"]), None).unwrap();
+        assert_eq!(curves.len(), 2);
+        let (chord, arc) = (&curves[0], &curves[1]);
+        assert_eq!(arc.angle.len(), 31);
+        assert_eq!(arc.speed.len(), 30);
+        // slerp: 170 degrees in 3 s, constant.
+        let expected = 170.0 / 3.0;
+        for &(t, v) in &arc.speed {
+            assert!(((v - expected) / expected).abs() < 1e-6, "t = {t}: {v}");
+        }
+        assert!((arc.speed[0].0 - 0.05).abs() < 1e-12);
+        // nlerp: faster in the middle than at the ends by more than 20 %.
+        let mid = chord.speed[chord.speed.len() / 2].1;
+        let first = chord.speed[0].1;
+        let last = chord.speed[chord.speed.len() - 1].1;
+        assert!(
+            mid > 1.2 * first && mid > 1.2 * last,
+            "{first} {mid} {last}"
+        );
+        // Both end 170 degrees from where they started.
+        for c in &curves {
+            assert_eq!(c.angle[0], (0.0, 0.0));
+            assert!((c.angle[30].1 - 170.0).abs() < 1e-9, "{}", c.angle[30].1);
+        }
+    }
+
+    #[test]
+    fn frames_lists_and_bad_names() {
+        let s = scene();
+        let curves = sample_curves(&s, &names(&["arc"]), Some("0-30:10")).unwrap();
+        assert_eq!(curves[0].angle.len(), 4);
+        // 1 s steps: still 170/3 degrees per second, at t = 0.5, 1.5, 2.5.
+        assert_eq!(
+            curves[0].speed.iter().map(|p| p.0).collect::<Vec<_>>(),
+            vec![0.5, 1.5, 2.5]
+        );
+        assert!((curves[0].speed[1].1 - 170.0 / 3.0).abs() < 1e-9);
+        let err = sample_curves(&s, &names(&["arcc"]), None).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("did you mean \"arc\""), "{err}");
+        let err = sample_curves(&s, &[], None).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        let err = sample_curves(&s, &names(&["arc"]), Some("99")).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+    }
+
+    #[test]
+    fn the_command_refuses_png_and_writes_svg() {
+        let dir = std::env::temp_dir().join(format!("inbetween-plot-cli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let scene_path = dir.join("s.toml");
+        std::fs::write(&scene_path, SCENE).unwrap();
+        let mut plan = PlotPlan {
+            scene: scene_path,
+            objects: names(&["chord", "arc"]),
+            frames: None,
+            out: dir.join("x.png"),
+        };
+        let err = plot(&plan, &mut Vec::new()).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("only .svg"), "{err}");
+        plan.out = dir.join("curves.svg");
+        let mut said = Vec::new();
+        plot(&plan, &mut said).unwrap();
+        let text = std::fs::read_to_string(&plan.out).unwrap();
+        plan.out = dir.join("missing").join("c.svg");
+        let err = plot(&plan, &mut Vec::new()).unwrap_err();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(err.exit_code(), 1);
+        assert!(text.trim_start().starts_with("<svg"));
+        assert!(has_text(&text, "chord") && has_text(&text, "arc"));
+        assert!(
+            String::from_utf8(said)
+                .unwrap()
+                .contains("2 objects, 31 frames")
+        );
+    }
+}
