@@ -157,7 +157,7 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
         let usage = |e: crate::output::movie::MovieError| CliError::Usage(format!("--movie: {e}"));
         let first = frames.first().copied().unwrap_or(0);
         match movie_kind_for(movie, &pattern.ffmpeg_pattern("png"), first, s.fps).map_err(usage)? {
-            MovieKind::Gif => check_gif_fps(s.fps, movie).map_err(usage)?,
+            MovieKind::Gif => check_gif_fps(movie_fps(&frames, s.fps), movie).map_err(usage)?,
         }
         if plan.shard.is_some() {
             return Err(CliError::Usage(
@@ -402,8 +402,33 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             .iter()
             .filter_map(|&frame| outputs(frame).png)
             .collect();
-        write_gif(&pngs, s.fps, movie).map_err(|e| CliError::Failed(e.to_string()))?;
+        write_gif(&pngs, movie_fps(&frames, s.fps), movie)
+            .map_err(|e| CliError::Failed(e.to_string()))?;
         writeln!(out, "wrote {} ({} frames)", movie.display(), pngs.len())?;
     }
     Ok(())
+}
+
+/// The rate at which a movie of `frames` keeps the scene's time: the scene's fps for every
+/// frame, less for a list with gaps (`--frames 0-95:2` plays at half the rate, so the movie
+/// lasts as long as the sequence).
+fn movie_fps(frames: &[u64], fps: f64) -> f64 {
+    match (frames.first(), frames.last()) {
+        (Some(&a), Some(&b)) if b > a => fps * (frames.len() - 1) as f64 / (b - a) as f64,
+        _ => fps,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::movie_fps;
+
+    #[test]
+    fn movies_of_stepped_frame_lists_keep_the_scene_time() {
+        assert_eq!(movie_fps(&[0, 1, 2, 3], 24.0), 24.0);
+        assert_eq!(movie_fps(&[0, 2, 4, 6], 24.0), 12.0);
+        assert_eq!(movie_fps(&[10, 13, 16], 30.0), 10.0);
+        assert_eq!(movie_fps(&[5], 24.0), 24.0);
+        assert_eq!(movie_fps(&[], 24.0), 24.0);
+    }
 }
