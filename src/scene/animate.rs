@@ -15,7 +15,7 @@ use std::borrow::Cow;
 use glam::{Affine3A, DAffine3, DMat3, DQuat, DVec3, Mat3A, Vec3, Vec3A};
 
 use super::aim::aim_rotation;
-use super::value::{AnimatedScalar, AnimatedVec3, ValueError};
+use super::value::{Animated, AnimatedScalar, AnimatedVec3, Component, ValueError};
 use super::{
     AimSpec, Diagnostic, FieldPath, LightKindSpec, MaterialSpec, ObjectPose, PatternKind,
     ProjectionSpec, RotationSpec, Scene, SceneError,
@@ -102,7 +102,7 @@ impl Scene {
                 let p = &l.path;
                 let world = l.parent.map(|i| placed[i].world);
                 let at =
-                    |v: &AnimatedVec3, f: &str| self.sample3(v, &now, frame, &p.key(f), "light");
+                    |v: &AnimatedVec3, f: &str| self.sample(v, &now, frame, &p.key(f), "light");
                 let light = match &l.kind {
                     LightKindSpec::Point {
                         position,
@@ -124,8 +124,7 @@ impl Scene {
                         intensity,
                     } => Light::Sphere {
                         center: to_vec3(place_point(world, at(position, "position")?)),
-                        radius: self.sample1(radius, &now, frame, &p.key("radius"), "light")?
-                            as f32,
+                        radius: self.sample(radius, &now, frame, &p.key("radius"), "light")? as f32,
                         intensity: to_vec3(at(intensity, "intensity")?),
                     },
                 };
@@ -135,14 +134,14 @@ impl Scene {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let camera = self.camera_at(&placed, &now, frame, aspect)?;
-        let background = self.sample3(
+        let background = self.sample(
             &self.background,
             &now,
             frame,
             &FieldPath::root().key("render").key("background"),
             "background",
         )?;
-        let ambient = self.sample3(
+        let ambient = self.sample(
             &self.ambient,
             &now,
             frame,
@@ -201,9 +200,9 @@ impl Scene {
         let now = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
         let mut shapes = self.shapes.clone();
         for j in &self.julia {
-            let c = self.sample4(&j.c, &now, frame, &j.path.key("c_wxyz"), "julia `c_wxyz`")?;
+            let c = self.sample(&j.c, &now, frame, &j.path.key("c_wxyz"), "julia `c_wxyz`")?;
             let sp = j.path.key("slice");
-            let w0 = self.sample1(&j.w0, &now, frame, &sp.key("w0"), "julia slice `w0`")?;
+            let w0 = self.sample(&j.w0, &now, frame, &sp.key("w0"), "julia slice `w0`")?;
             let rotation = |r: &super::value::AnimatedRotation,
                             field: &str|
              -> Result<glam::Quat, SceneError> {
@@ -321,38 +320,15 @@ impl Scene {
         self.eval_error(path, frame, now, format!("{what}: {e}"))
     }
 
-    fn sample3(
+    /// The value of `v` at `now`; an error names the frame and points at `path`.
+    fn sample<V: Component>(
         &self,
-        v: &AnimatedVec3,
+        v: &Animated<V>,
         now: &Instant,
         frame: u64,
         path: &FieldPath,
         what: &str,
-    ) -> Result<DVec3, SceneError> {
-        v.sample(now.t, now.frame, now.vars())
-            .map_err(|e| self.value_error(path, frame, now, what, e))
-    }
-
-    fn sample4(
-        &self,
-        v: &super::value::AnimatedVec4,
-        now: &Instant,
-        frame: u64,
-        path: &FieldPath,
-        what: &str,
-    ) -> Result<glam::DVec4, SceneError> {
-        v.sample(now.t, now.frame, now.vars())
-            .map_err(|e| self.value_error(path, frame, now, what, e))
-    }
-
-    fn sample1(
-        &self,
-        v: &AnimatedScalar,
-        now: &Instant,
-        frame: u64,
-        path: &FieldPath,
-        what: &str,
-    ) -> Result<f64, SceneError> {
+    ) -> Result<V, SceneError> {
         v.sample(now.t, now.frame, now.vars())
             .map_err(|e| self.value_error(path, frame, now, what, e))
     }
@@ -388,11 +364,11 @@ impl Scene {
             rotation: Some(DQuat::IDENTITY),
         });
         let translate = match &o.translate {
-            Some(t) => self.sample3(t, now, frame, &o.path.key("translate"), &what)?,
+            Some(t) => self.sample(t, now, frame, &o.path.key("translate"), &what)?,
             None => DVec3::ZERO,
         };
         let scale = match &o.scale {
-            Some(s) => self.sample3(s, now, frame, &o.path.key("scale"), &what)?,
+            Some(s) => self.sample(s, now, frame, &o.path.key("scale"), &what)?,
             None => DVec3::ONE,
         };
         let s = DMat3::from_diagonal(scale);
@@ -417,10 +393,10 @@ impl Scene {
             }
             RotationSpec::Aim { target, up, path } => {
                 let origin = parent.world.transform_point3(translate);
-                let up = self.sample3(up, now, frame, &path.key("up"), &what)?;
+                let up = self.sample(up, now, frame, &path.key("up"), &what)?;
                 let forward = match target {
                     AimSpec::Point(p) => {
-                        self.sample3(p, now, frame, &path.key("look_at"), &what)? - origin
+                        self.sample(p, now, frame, &path.key("look_at"), &what)? - origin
                     }
                     AimSpec::Object(j) => placed[*j].world.translation - origin,
                     AimSpec::AlongPath => {
@@ -467,13 +443,13 @@ impl Scene {
         let at = |dt: f64| -> Result<DVec3, SceneError> {
             let t = now.t + dt;
             let then = self.instant(t, t * fps, frame)?;
-            self.sample3(v, &then, frame, path, what)
+            self.sample(v, &then, frame, path, what)
         };
         let central = (at(PATH_STEP)? - at(-PATH_STEP)?) / (2.0 * PATH_STEP);
         if central.length_squared() > 1e-18 {
             return Ok(central);
         }
-        let here = self.sample3(v, now, frame, path, what)?;
+        let here = self.sample(v, now, frame, path, what)?;
         let ahead = at(1.0 / fps)? - here;
         if ahead.length_squared() > 1e-18 {
             return Ok(ahead);
@@ -495,19 +471,19 @@ impl Scene {
             .parent
             .map(|i| placed[i].world)
             .unwrap_or(DAffine3::IDENTITY);
-        let position = parent.transform_point3(self.sample3(
+        let position = parent.transform_point3(self.sample(
             &c.position,
             now,
             frame,
             &p.key("position"),
             what,
         )?);
-        let up = self.sample3(&c.up, now, frame, &p.key("up"), what)?;
+        let up = self.sample(&c.up, now, frame, &p.key("up"), what)?;
         let (forward, up) = match &c.rotate {
             RotationSpec::Aim { target, .. } => {
                 let forward = match target {
                     AimSpec::Point(v) => {
-                        self.sample3(v, now, frame, &p.key("look_at"), what)? - position
+                        self.sample(v, now, frame, &p.key("look_at"), what)? - position
                     }
                     AimSpec::Object(j) => placed[*j].world.translation - position,
                     AimSpec::AlongPath => {
@@ -527,10 +503,10 @@ impl Scene {
         };
         let projection = match &c.projection {
             ProjectionSpec::Perspective { fov_deg } => Projection::Perspective {
-                fov_y_deg: self.sample1(fov_deg, now, frame, &p.key("fov_deg"), what)? as f32,
+                fov_y_deg: self.sample(fov_deg, now, frame, &p.key("fov_deg"), what)? as f32,
             },
             ProjectionSpec::Orthographic { height } => Projection::Orthographic {
-                height: self.sample1(height, now, frame, &p.key("orthographic_height"), what)?
+                height: self.sample(height, now, frame, &p.key("orthographic_height"), what)?
                     as f32,
             },
         };
@@ -556,11 +532,11 @@ impl Scene {
             return Ok(camera);
         }
         let aperture = match &c.aperture {
-            Some(a) => self.sample1(a, now, frame, &p.key("aperture"), what)?,
+            Some(a) => self.sample(a, now, frame, &p.key("aperture"), what)?,
             None => 0.0,
         };
         let focus = match &c.focus_distance {
-            Some(f) => self.sample1(f, now, frame, &p.key("focus_distance"), what)?,
+            Some(f) => self.sample(f, now, frame, &p.key("focus_distance"), what)?,
             None => forward.length(),
         };
         camera
@@ -577,9 +553,9 @@ impl Scene {
         let p = &m.path;
         let what = format!("material \"{}\"", m.name);
         let v =
-            |a: &AnimatedVec3, f: &str| self.sample3(a, now, frame, &p.key(f), &what).map(to_vec3);
+            |a: &AnimatedVec3, f: &str| self.sample(a, now, frame, &p.key(f), &what).map(to_vec3);
         let s = |a: &AnimatedScalar, f: &str| {
-            self.sample1(a, now, frame, &p.key(f), &what)
+            self.sample(a, now, frame, &p.key(f), &what)
                 .map(|x| x as f32)
         };
         let material = m.assemble(v, s)?;
