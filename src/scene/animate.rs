@@ -17,8 +17,8 @@ use glam::{Affine3A, DAffine3, DMat3, DQuat, DVec3, Mat3A, Vec3, Vec3A};
 use super::aim::aim_rotation;
 use super::value::{Animated, AnimatedScalar, AnimatedVec3, Component, ValueError};
 use super::{
-    AimSpec, Diagnostic, FieldPath, LightKindSpec, MaterialSpec, ObjectPose, PatternKind,
-    ProjectionSpec, RotationSpec, Scene, SceneError,
+    AimSpec, CameraSpec, Diagnostic, FieldPath, LightKindSpec, MaterialSpec, ObjectPose,
+    OrbitCenter, OrbitSpec, PatternKind, ProjectionSpec, RotationSpec, Scene, SceneError,
 };
 use crate::geometry::instance::Instance;
 use crate::geometry::julia::{Julia, JuliaParams, JuliaSlice};
@@ -479,26 +479,14 @@ impl Scene {
             what,
         )?);
         let up = self.sample(&c.up, now, frame, &p.key("up"), what)?;
-        let (forward, up) = match &c.rotate {
-            RotationSpec::Aim { target, .. } => {
-                let forward = match target {
-                    AimSpec::Point(v) => {
-                        self.sample(v, now, frame, &p.key("look_at"), what)? - position
-                    }
-                    AimSpec::Object(j) => placed[*j].world.translation - position,
-                    AimSpec::AlongPath => {
-                        parent.matrix3
-                            * self.velocity(&c.position, now, frame, &p.key("position"), what)?
-                    }
-                };
-                (forward, up)
+        let (position, forward, up) = match &c.orbit {
+            Some(o) => {
+                let (position, forward) = self.orbit_at(o, placed, now, frame)?;
+                (position, forward, up)
             }
-            RotationSpec::Rotation(r) => {
-                let m = parent.matrix3
-                    * r.sample(now.t, now.frame, now.vars())
-                        .map_err(|e| self.value_error(&p.key("rotate"), frame, now, what, e))?
-                        .matrix();
-                (m * DVec3::NEG_Z, m * DVec3::Y)
+            None => {
+                let (forward, up) = self.aim_camera(c, parent, position, up, placed, now, frame)?;
+                (position, forward, up)
             }
         };
         let projection = match &c.projection {
@@ -542,6 +530,94 @@ impl Scene {
         camera
             .with_lens(aperture as f32, focus as f32)
             .map_err(|e| self.eval_error(&p, frame, now, format!("camera: {e}")))
+    }
+
+    /// Where a camera that is not on an orbit looks: its aim or its rotation (forward, up).
+    #[allow(clippy::too_many_arguments)]
+    fn aim_camera(
+        &self,
+        c: &CameraSpec,
+        parent: DAffine3,
+        position: DVec3,
+        up: DVec3,
+        placed: &[Placed],
+        now: &Instant,
+        frame: u64,
+    ) -> Result<(DVec3, DVec3), SceneError> {
+        let p = FieldPath::root().key("camera");
+        let what = "camera";
+        Ok(match &c.rotate {
+            RotationSpec::Aim { target, .. } => {
+                let forward = match target {
+                    AimSpec::Point(v) => {
+                        self.sample(v, now, frame, &p.key("look_at"), what)? - position
+                    }
+                    AimSpec::Object(j) => placed[*j].world.translation - position,
+                    AimSpec::AlongPath => {
+                        parent.matrix3
+                            * self.velocity(&c.position, now, frame, &p.key("position"), what)?
+                    }
+                };
+                (forward, up)
+            }
+            RotationSpec::Rotation(r) => {
+                let m = parent.matrix3
+                    * r.sample(now.t, now.frame, now.vars())
+                        .map_err(|e| self.value_error(&p.key("rotate"), frame, now, what, e))?
+                        .matrix();
+                (m * DVec3::NEG_Z, m * DVec3::Y)
+            }
+        })
+    }
+
+    /// An orbiting camera's position and forward direction at `frame` (see
+    /// [`crate::scene::file::OrbitFile`]): the angle goes by the frame's place in the scene's
+    /// range, so one turn over the range ends one frame before it would repeat the first.
+    fn orbit_at(
+        &self,
+        o: &OrbitSpec,
+        placed: &[Placed],
+        now: &Instant,
+        frame: u64,
+    ) -> Result<(DVec3, DVec3), SceneError> {
+        let p = FieldPath::root().key("camera").key("orbit");
+        let what = "camera orbit";
+        let center = match &o.center {
+            OrbitCenter::Point(v) => self.sample(v, now, frame, &p.key("center"), what)?,
+            OrbitCenter::Object(j) => placed[*j].world.translation,
+        };
+        let radius = self.sample(&o.radius, now, frame, &p.key("radius"), what)?;
+        if !(radius > 0.0) {
+            return Err(self.eval_error(
+                &p.key("radius"),
+                frame,
+                now,
+                format!("the orbit's radius must be positive, found {radius}"),
+            ));
+        }
+        let elevation = self.sample(&o.elevation_deg, now, frame, &p.key("elevation_deg"), what)?;
+        if !(elevation > -90.0 && elevation < 90.0) {
+            return Err(self.eval_error(
+                &p.key("elevation_deg"),
+                frame,
+                now,
+                format!(
+                    "the orbit's elevation must be strictly between -90 and 90 degrees, \
+                     found {elevation}"
+                ),
+            ));
+        }
+        let range = self.settings.frames;
+        let count = (range.last - range.first + 1) as f64;
+        let turn = (now.frame - range.first as f64) / count;
+        let azimuth = (o.start_deg + 360.0 * o.turns * turn).to_radians();
+        let elevation = elevation.to_radians();
+        let offset = DVec3::new(
+            elevation.cos() * azimuth.sin(),
+            elevation.sin(),
+            elevation.cos() * azimuth.cos(),
+        ) * radius;
+        Ok((center + offset, -offset))
     }
 
     fn material_at(

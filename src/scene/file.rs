@@ -110,10 +110,14 @@ pub struct AmbientOcclusionFile {
 /// (`look_at`, world space), at an object (`look_at_object`), or along a rotation (`rotate`,
 /// any rotation value including aim constraints; the camera looks down its −Z axis). With none
 /// of the three it looks down −Z. `up` keeps the horizon level (default `[0, 1, 0]`).
+/// Instead of `position` and an aim, `orbit` circles the camera round a point (a turntable).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraFile {
-    pub position: VectorFile,
+    /// Required unless the camera has an `orbit`.
+    pub position: Option<VectorFile>,
+    /// Circles the camera round a point or an object, looking at it (see [`OrbitFile`]).
+    pub orbit: Option<OrbitFile>,
     pub look_at: Option<VectorFile>,
     pub look_at_object: Option<String>,
     pub rotate: Option<RotationFile>,
@@ -128,6 +132,34 @@ pub struct CameraFile {
     pub focus_distance: Option<ScalarFile>,
     /// Rides on this object: its position is in the object's space.
     pub parent: Option<String>,
+}
+
+/// `orbit = { center = [0, 1, 0], radius = 6, elevation_deg = 20, turns = 1, start_deg = 0 }`
+/// (or `center_object = "name"` for a moving centre): the camera circles the world `+Y` axis
+/// through the centre at `radius`, raised by `elevation_deg` above the centre's horizontal
+/// plane, always looking at the centre with `up` (default `+Y`) keeping the horizon level.
+///
+/// The angle round the axis goes by frames, not seconds: frame `f` of the scene's range
+/// `[first, last]` is at `start_deg + 360 * turns * (f - first) / (last - first + 1)` degrees,
+/// so one turn over the range never shows the same view twice and frame `last + 1` would be
+/// frame `first` again: the sequence loops without a repeated frame. At 0 degrees the camera
+/// is on the centre's `+Z` side looking towards `-Z`; the angle grows counter-clockwise seen
+/// from above. `radius` and `elevation_deg` are animated values (a spiral, a crane move).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrbitFile {
+    /// The point circled, world space (default the origin).
+    pub center: Option<VectorFile>,
+    /// Circle this object's origin instead (its world position at each frame).
+    pub center_object: Option<String>,
+    pub radius: ScalarFile,
+    /// Height of the camera above the centre's horizontal plane, as an angle (default 0;
+    /// strictly between -90 and 90).
+    pub elevation_deg: Option<ScalarFile>,
+    /// Turns over the scene's frame range (default 1; negative turns clockwise).
+    pub turns: Option<f64>,
+    /// The angle of the first frame (default 0).
+    pub start_deg: Option<f64>,
 }
 
 /// `[[lights]]`: `kind = "point"` (`position`, `intensity`), `"directional"` (`direction`,

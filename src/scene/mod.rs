@@ -242,6 +242,25 @@ pub(crate) struct ObjectSpec {
     pub path: FieldPath,
 }
 
+/// `[camera] orbit` (see [`file::OrbitFile`]).
+#[derive(Debug, Clone)]
+pub(crate) struct OrbitSpec {
+    pub center: OrbitCenter,
+    pub radius: AnimatedScalar,
+    pub elevation_deg: AnimatedScalar,
+    pub turns: f64,
+    pub start_deg: f64,
+}
+
+/// What an orbit circles.
+#[derive(Debug, Clone)]
+pub(crate) enum OrbitCenter {
+    /// A point in world space.
+    Point(AnimatedVec3),
+    /// An object's origin (index into `objects`).
+    Object(usize),
+}
+
 #[derive(Debug, Clone)]
 pub(crate) enum ProjectionSpec {
     Perspective { fov_deg: AnimatedScalar },
@@ -251,7 +270,10 @@ pub(crate) enum ProjectionSpec {
 #[derive(Debug, Clone)]
 pub(crate) struct CameraSpec {
     pub parent: Option<usize>,
+    /// Unused (the origin) when the camera has an orbit.
     pub position: AnimatedVec3,
+    /// Replaces `position` and `rotate`: the camera circles a centre and looks at it.
+    pub orbit: Option<OrbitSpec>,
     pub rotate: RotationSpec,
     pub up: AnimatedVec3,
     pub projection: ProjectionSpec,

@@ -571,3 +571,133 @@ fn julia_errors_have_places() {
         Some(body.find("\"matrix-lerp\"").unwrap() - body.find("shape").unwrap() + 1)
     );
 }
+
+fn orbit_scene(orbit: &str, frames: &str) -> Result<Scene, SceneError> {
+    let text = format!(
+        "[render]\nfps = 10\nframes = {frames}\n[camera]\norbit = {orbit}\n\
+         [[objects]]\nname = \"a\"\nshape = {{ sphere = {{ radius = 1 }} }}\n\
+         translate = \"[t, 0, 0]\"\n"
+    );
+    Scene::from_text(&text, Path::new("orbit.toml"))
+}
+
+fn camera_of(scene: &Scene, frame: u64) -> (DVec3, DVec3) {
+    let f = scene.at(frame).unwrap();
+    let m = f.camera.world_from_camera();
+    let p = f.camera.position();
+    let forward = m.matrix3 * glam::Vec3A::NEG_Z;
+    (
+        DVec3::new(p.x as f64, p.y as f64, p.z as f64),
+        DVec3::new(forward.x as f64, forward.y as f64, forward.z as f64).normalize(),
+    )
+}
+
+#[test]
+fn an_orbit_circles_its_centre_once_over_the_range_without_repeating_a_frame() {
+    let scene = orbit_scene(
+        "{ center = [1, 2, 3], radius = 5, elevation_deg = 30 }",
+        "[10, 49]",
+    )
+    .unwrap();
+    let center = DVec3::new(1.0, 2.0, 3.0);
+    let e = 30f64.to_radians();
+    for (frame, azimuth_deg) in [
+        (10u64, 0.0f64),
+        (20, 90.0),
+        (30, 180.0),
+        (40, 270.0),
+        (49, 351.0),
+    ] {
+        let (p, forward) = camera_of(&scene, frame);
+        let a = azimuth_deg.to_radians();
+        let expected = center + 5.0 * DVec3::new(e.cos() * a.sin(), e.sin(), e.cos() * a.cos());
+        assert!(close(p, expected, 1e-5), "frame {frame}: {p} vs {expected}");
+        // It looks at the centre, and the horizon stays level (the camera's x axis is horizontal).
+        assert!(
+            close(forward, (center - p).normalize(), 1e-5),
+            "frame {frame}"
+        );
+        let right = f_right(&scene, frame);
+        assert!(right.y.abs() < 1e-5, "frame {frame}: right {right}");
+    }
+    // The last frame is one step short of the first: no repeated frame at the loop.
+    let (first, _) = camera_of(&scene, 10);
+    let (last, _) = camera_of(&scene, 49);
+    let step = 2.0 * 5.0 * e.cos() * (std::f64::consts::PI / 40.0).sin();
+    assert!(((first - last).length() - step).abs() < 1e-4);
+}
+
+fn f_right(scene: &Scene, frame: u64) -> DVec3 {
+    let f = scene.at(frame).unwrap();
+    let x = f.camera.world_from_camera().matrix3 * glam::Vec3A::X;
+    DVec3::new(x.x as f64, x.y as f64, x.z as f64)
+}
+
+#[test]
+fn an_orbit_takes_turns_a_start_angle_animated_values_and_an_object_centre() {
+    // Two turns backwards from 90 degrees: frame 5 of [0, 19] is half a turn on, at -90.
+    let scene = orbit_scene("{ radius = 2, turns = -2, start_deg = 90 }", "[0, 19]").unwrap();
+    let (p, _) = camera_of(&scene, 5);
+    assert!(close(p, DVec3::new(-2.0, 0.0, 0.0), 1e-5), "{p}");
+    // A spiral: the radius grows with time.
+    let scene = orbit_scene("{ radius = \"1 + t\" }", "[0, 19]").unwrap();
+    let (p, _) = camera_of(&scene, 10);
+    assert!((p.length() - 2.0).abs() < 1e-5, "{p}");
+    // Round a moving object: it stays in the middle of the view.
+    let scene = orbit_scene("{ center_object = \"a\", radius = 4 }", "[0, 19]").unwrap();
+    for frame in [0, 7, 15] {
+        let (p, forward) = camera_of(&scene, frame);
+        let a = DVec3::new(frame as f64 / 10.0, 0.0, 0.0);
+        assert!(close(forward, (a - p).normalize(), 1e-5), "frame {frame}");
+        assert!(((a - p).length() - 4.0).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn orbit_errors_point_at_the_value() {
+    for (orbit, expect) in [
+        ("{ radius = 0 }", "radius must be positive"),
+        (
+            "{ radius = 2, elevation_deg = 90 }",
+            "strictly between -90 and 90",
+        ),
+        (
+            "{ radius = 2, center = [0, 0, 0], center_object = \"a\" }",
+            "not both",
+        ),
+        ("{ radius = 2, center_object = \"b\" }", "did you mean"),
+        ("{ radius = 2, turns = nan }", "finite"),
+        ("{ radius = 2, spin = 1 }", "spin"),
+    ] {
+        let e = orbit_scene(orbit, "[0, 9]")
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(expect), "{orbit}: {e}");
+        assert!(e.contains("orbit.toml:5:"), "{orbit}: {e}");
+    }
+    for extra in [
+        "position = [0, 0, 5]",
+        "look_at = [0, 0, 0]",
+        "parent = \"a\"",
+    ] {
+        let text =
+            format!("[camera]\norbit = {{ radius = 2 }}\n{extra}\n[[objects]]\nname = \"a\"\n");
+        let e = Scene::from_text(&text, Path::new("o.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("has an `orbit`") && e.contains("o.toml:3:"),
+            "{extra}: {e}"
+        );
+    }
+    let e = Scene::from_text("[camera]\nfov_deg = 30\n", Path::new("o.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("needs a `position`"), "{e}");
+    // An elevation that leaves its range at some frame fails at that frame.
+    let scene = orbit_scene("{ radius = 2, elevation_deg = \"100 * t\" }", "[0, 19]").unwrap();
+    assert!(scene.at(5).is_ok());
+    let e = scene.at(19).unwrap_err().to_string();
+    assert!(e.contains("frame 19") && e.contains("elevation"), "{e}");
+}

@@ -10,6 +10,7 @@
 //!
 //! Nothing is rendered or written: a bad scene fails before any frame.
 
+mod camera;
 mod julia;
 mod light;
 mod material;
