@@ -17,12 +17,16 @@ use inbetween::cli::golden::{DEFAULT_MANIFEST, DEFAULT_REPORT, GoldenAction, Gol
 use inbetween::cli::plot::PlotPlan;
 use inbetween::cli::render::{Formats, RenderPlan, SceneSource};
 use inbetween::cli::sample::{SampleFormat, SamplePlan};
+use inbetween::cli::sheet::{LabelSource, SheetPlan};
+use inbetween::cli::turntable::TurntablePlan;
 use inbetween::cli::{self, CliError, InterpPlan, TableFormat};
 use inbetween::golden::Thresholds;
 use inbetween::interp::euler::EulerSeq;
 use inbetween::interp::rotation_curve::RotationMode;
 use inbetween::output::sequence::Shard;
+use inbetween::output::sheet::DEFAULT_GAP;
 use inbetween::render::frame::{AmbientOcclusion, RenderSettings};
+use inbetween::scene::turntable::Turntable;
 
 #[derive(Parser)]
 #[command(
@@ -74,7 +78,8 @@ enum Command {
         /// Print rays per second, time per frame and peak memory.
         #[arg(long)]
         stats: bool,
-        /// After the last frame, assemble the PNG frames into a looping animated GIF (.gif).
+        /// After the last frame, assemble the PNG frames into a movie: FILE.mp4 (H.264, yuv420p,
+        /// for browsers and slides; odd sizes padded to even) or FILE.gif (looping).
         #[arg(long, value_name = "FILE")]
         movie: Option<PathBuf>,
     },
@@ -91,8 +96,8 @@ enum Command {
         format: SampleFormatArg,
     },
     /// Draw objects' angular speed (deg/s) and angle from their first plotted orientation
-    /// (deg) over time, as an SVG: chord interpolation (nlerp, matrix lerp) speeds up in the
-    /// middle of a segment, slerp does not.
+    /// (deg) over time, as an SVG or a PNG: chord interpolation (nlerp, matrix lerp) speeds up
+    /// in the middle of a segment, slerp does not.
     Plot {
         scene: PathBuf,
         /// An object to plot (repeat for several; at least one).
@@ -101,12 +106,102 @@ enum Command {
         /// Frames: N, A-B, A-B:STEP, or a comma list (default: the scene's range).
         #[arg(long)]
         frames: Option<String>,
-        /// The SVG file to write (only .svg for now).
+        /// The file to write: .svg or .png.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
+        /// The plot's size, WIDTHxHEIGHT pixels (200 to 8192 a side).
+        #[arg(long, default_value = "960x720")]
+        size: String,
+    },
+    /// Lay frames out as a contact sheet: labelled thumbnails on one PNG, in the order given
+    /// (a shell glob such as out/frame_*.png sorts by name).
+    ///
+    /// Frames are PNGs (8- or 16-bit) or EXRs (clamped to 0..1 and sRGB-encoded); they are
+    /// scaled in linear light, and frames of another size than the first are letterboxed.
+    Sheet {
+        /// The frames (.png or .exr).
+        #[arg(required = true, value_name = "FRAMES")]
+        frames: Vec<PathBuf>,
+        /// The PNG to write.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Tiles per row (default: a near-square grid, ceil(sqrt(frames)); at most the frames).
+        #[arg(long)]
+        columns: Option<u32>,
+        /// Tile width in pixels; the height keeps the first frame's aspect (default: the
+        /// frame's width, at most 320).
+        #[arg(long, value_name = "PIXELS")]
+        width: Option<u32>,
+        /// Each tile's label: the frame number (from the file's metadata, else its name's
+        /// digits), the file name, or none.
+        #[arg(long, value_enum, default_value_t = LabelArg::Frame)]
+        label: LabelArg,
+        /// Pixels between tiles and around the grid.
+        #[arg(long, value_name = "PIXELS", default_value_t = DEFAULT_GAP)]
+        gap: u32,
+        /// Background colour: #rrggbb or a grey level 0-255 (default #202020).
+        #[arg(long, value_name = "COLOUR")]
+        background: Option<String>,
+        /// A title above the grid.
+        #[arg(long)]
+        title: Option<String>,
     },
     /// Validate a scene and print a summary (frames, time range, objects, lights).
     Check { scene: PathBuf },
+    /// One revolution of a model (OBJ), framed and lit automatically, as a movie.
+    ///
+    /// The model is scaled to fit, stands on a ground plane that catches its shadow, and turns
+    /// once about the vertical with no repeated frame at the loop, lit by a key, a fill and a
+    /// rim light. With a movie --out the frames go to the folder of the movie's name without
+    /// the extension (out/knot.mp4 -> out/knot/), where --skip-existing resumes them.
+    Turntable {
+        /// The model (.obj).
+        model: PathBuf,
+        /// Frames in the revolution.
+        #[arg(long, default_value_t = 120)]
+        frames: u64,
+        /// A movie (.mp4 or .gif), a frame pattern with #### or a folder
+        /// (default: out/MODEL_turntable.mp4).
+        #[arg(long)]
+        out: Option<String>,
+        /// Frames per second.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// The camera's height as an angle above the horizontal, degrees (0 to 89).
+        #[arg(long, value_name = "DEGREES", default_value_t = 20.0)]
+        elevation: f64,
+        /// Background: #rrggbb (sRGB) or r,g,b (linear).
+        #[arg(long, value_name = "COLOUR")]
+        background: Option<String>,
+        /// The model's colour: #rrggbb (sRGB) or r,g,b (linear albedo).
+        #[arg(long, value_name = "COLOUR")]
+        color: Option<String>,
+        /// Shade the facets flat instead of with smoothed normals.
+        #[arg(long)]
+        flat: bool,
+        /// Image size WIDTHxHEIGHT (default 1280x720).
+        #[arg(long)]
+        resolution: Option<String>,
+        /// Samples per pixel (default 16).
+        #[arg(long)]
+        samples: Option<u32>,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Skip frames whose files exist and decode (resume).
+        #[arg(long)]
+        skip_existing: bool,
+        /// Quick look: a quarter of the resolution on each side, one sample per pixel.
+        #[arg(long)]
+        preview: bool,
+        /// Print rays per second, time per frame and peak memory.
+        #[arg(long)]
+        stats: bool,
+        /// Write the turntable's scene file here instead of rendering (to edit, then render
+        /// with `inbetween render FILE`).
+        #[arg(long, value_name = "FILE.toml")]
+        save_scene: Option<PathBuf>,
+    },
     /// Golden-image tests: render a manifest's tests and compare them with their goldens
     /// (`check`), or write the goldens (`bless`, refused when CI is set).
     Golden {
@@ -365,6 +460,40 @@ fn golden_plan(action: GoldenCommand) -> Result<GoldenPlan, CliError> {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum LabelArg {
+    Frame,
+    File,
+    None,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sheet_plan(
+    frames: Vec<PathBuf>,
+    out: PathBuf,
+    columns: Option<u32>,
+    width: Option<u32>,
+    label: LabelArg,
+    gap: u32,
+    background: Option<String>,
+    title: Option<String>,
+) -> Result<SheetPlan, CliError> {
+    let mut plan = SheetPlan::new(frames, out);
+    plan.label = match label {
+        LabelArg::Frame => LabelSource::Frame,
+        LabelArg::File => LabelSource::File,
+        LabelArg::None => LabelSource::None,
+    };
+    plan.options.columns = columns;
+    plan.options.tile_width = width;
+    plan.options.gap = gap;
+    if let Some(b) = background {
+        plan.options.background = cli::sheet::parse_color(&b)?;
+    }
+    plan.options.title = title;
+    Ok(plan)
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum SampleFormatArg {
     Json,
     Csv,
@@ -435,6 +564,16 @@ fn render_plan(
 
 /// Set by Ctrl-C: the render stops between rows and exits with 130.
 static CANCEL: AtomicBool = AtomicBool::new(false);
+
+/// The first Ctrl-C stops cleanly (the frame in flight is dropped, nothing partial is
+/// written); a second one exits at once.
+fn install_ctrlc() {
+    let _ = ctrlc::set_handler(|| {
+        if CANCEL.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+}
 
 #[derive(Clone, Copy, ValueEnum)]
 enum Format {
@@ -556,13 +695,7 @@ fn main() -> ExitCode {
             movie,
         )
         .and_then(|plan| {
-            // The first Ctrl-C stops cleanly (the frame in flight is dropped, nothing partial
-            // is written); a second one exits at once.
-            let _ = ctrlc::set_handler(|| {
-                if CANCEL.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-            });
+            install_ctrlc();
             let stdout = std::io::stdout();
             let mut out = stdout.lock();
             let r = cli::render::render(&plan, &mut out, &CANCEL);
@@ -593,17 +726,94 @@ fn main() -> ExitCode {
             objects,
             frames,
             out,
-        } => {
+            size,
+        } => parse_resolution(&size).and_then(|size| {
             let plan = PlotPlan {
                 scene,
                 objects,
                 frames,
                 out,
+                size,
             };
             let stdout = std::io::stdout();
             let mut stdout = stdout.lock();
             cli::plot::plot(&plan, &mut stdout).and_then(|()| Ok(stdout.flush()?))
-        }
+        }),
+        Command::Sheet {
+            frames,
+            out,
+            columns,
+            width,
+            label,
+            gap,
+            background,
+            title,
+        } => sheet_plan(frames, out, columns, width, label, gap, background, title).and_then(
+            |plan| {
+                let stdout = std::io::stdout();
+                let mut stdout = stdout.lock();
+                cli::sheet::sheet(&plan, &mut stdout).and_then(|()| Ok(stdout.flush()?))
+            },
+        ),
+        Command::Turntable {
+            model,
+            frames,
+            out,
+            fps,
+            elevation,
+            background,
+            color,
+            flat,
+            resolution,
+            samples,
+            threads,
+            skip_existing,
+            preview,
+            stats,
+            save_scene,
+        } => (|| {
+            let mut t = Turntable {
+                frames,
+                fps,
+                elevation_deg: elevation,
+                smooth: !flat,
+                ..Turntable::default()
+            };
+            let colour = |flag: &str, v: &str| {
+                cli::turntable::parse_colour(v).map_err(|e| CliError::Usage(format!("{flag}: {e}")))
+            };
+            if let Some(b) = &background {
+                t.background = colour("--background", b)?;
+            }
+            if let Some(c) = &color {
+                t.color = colour("--color", c)?;
+            }
+            if let Some(r) = &resolution {
+                t.resolution = parse_resolution(r)?;
+            }
+            if let Some(n) = samples {
+                t.samples = n;
+            }
+            Ok(TurntablePlan {
+                model,
+                turntable: t,
+                out,
+                save_scene,
+                threads,
+                skip_existing,
+                preview,
+                stats,
+                progress: true,
+            })
+        })()
+        .and_then(|plan| {
+            install_ctrlc();
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            let r = cli::turntable::turntable(&plan, &mut out, &CANCEL);
+            out.flush()?;
+            r
+        }),
         Command::Check { scene } => {
             let stdout = std::io::stdout();
             let mut out = stdout.lock();

@@ -14,6 +14,8 @@ pub mod interp;
 pub mod plot;
 pub mod render;
 pub mod sample;
+pub mod sheet;
+pub mod turntable;
 
 pub use interp::{InterpPlan, TableFormat, interp, lecture_keys, parse_key};
 

@@ -1,5 +1,6 @@
 //! `inbetween plot`: each named object's angular speed and angle from its first plotted
-//! orientation over the frames, drawn as an SVG ([`crate::output::plot`]) — the lecture's
+//! orientation over the frames, drawn as an SVG or a PNG ([`crate::output::plot`]; the format
+//! is the `--out` file's extension) — the lecture's
 //! point that interpolating along the chord (nlerp, matrix lerp) speeds up in the middle of a
 //! segment while slerp does not.
 //!
@@ -15,7 +16,7 @@ use glam::DQuat;
 
 use super::CliError;
 use crate::interp::rotation::{angle_between, nearest_rotation};
-use crate::output::plot::{PlotCurves, write_plot_svg};
+use crate::output::plot::{PlotCurves, PlotError, write_plot_png, write_plot_svg};
 use crate::output::sequence::parse_frames;
 use crate::scene::Scene;
 use crate::scene::diagnostic::did_you_mean;
@@ -28,19 +29,34 @@ pub struct PlotPlan {
     pub objects: Vec<String>,
     /// A `--frames` list (default: the scene's whole range).
     pub frames: Option<String>,
-    /// The SVG file to write.
+    /// The file to write: `.svg` or `.png`.
     pub out: PathBuf,
+    /// The plot's size in pixels ([`crate::output::plot::PLOT_SIZE`] by default).
+    pub size: (u32, u32),
 }
 
-/// Checks the plan, samples the curves, writes the SVG and prints one line about it to `out`.
+/// Checks the plan, samples the curves, writes the SVG or PNG and prints one line about it to
+/// `out`.
 pub fn plot(plan: &PlotPlan, out: &mut dyn Write) -> Result<(), CliError> {
-    let ext = plan.out.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if !ext.eq_ignore_ascii_case("svg") {
-        return Err(CliError::Usage(format!(
-            "--out {}: only .svg is supported for now",
-            plan.out.display()
-        )));
-    }
+    let ext = plan
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let write = match ext.as_str() {
+        "svg" => write_plot_svg,
+        "png" => write_plot_png,
+        _ => {
+            return Err(CliError::Usage(format!(
+                "--out {}: a plot is written as .svg or .png",
+                plan.out.display()
+            )));
+        }
+    };
+    let usage = |e: PlotError| CliError::Usage(format!("--size: {e}"));
+    // Refuse a bad size before sampling the scene.
+    crate::output::plot::check_plot_size(plan.size).map_err(usage)?;
     let scene = Scene::load(&plan.scene)?;
     let curves = sample_curves(&scene, &plan.objects, plan.frames.as_deref())?;
     let title = format!(
@@ -50,7 +66,7 @@ pub fn plot(plan: &PlotPlan, out: &mut dyn Write) -> Result<(), CliError> {
             |n| n.to_string_lossy().into_owned()
         )
     );
-    write_plot_svg(&plan.out, &title, &curves).map_err(|e| CliError::Failed(e.to_string()))?;
+    write(&plan.out, &title, &curves, plan.size).map_err(|e| CliError::Failed(e.to_string()))?;
     writeln!(
         out,
         "wrote {} ({} object{}, {} frames)",
@@ -239,7 +255,7 @@ keys = [
     }
 
     #[test]
-    fn the_command_refuses_png_and_writes_svg() {
+    fn the_command_refuses_other_formats_and_writes_svg_and_png() {
         let dir = std::env::temp_dir().join(format!("inbetween-plot-cli-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let scene_path = dir.join("s.toml");
@@ -248,11 +264,22 @@ keys = [
             scene: scene_path,
             objects: names(&["chord", "arc"]),
             frames: None,
-            out: dir.join("x.png"),
+            out: dir.join("x.jpg"),
+            size: crate::output::plot::PLOT_SIZE,
         };
         let err = plot(&plan, &mut Vec::new()).unwrap_err();
         assert_eq!(err.exit_code(), 2);
-        assert!(err.to_string().contains("only .svg"), "{err}");
+        assert!(err.to_string().contains(".svg or .png"), "{err}");
+        plan.out = dir.join("x.png");
+        plan.size = (10, 10);
+        let err = plot(&plan, &mut Vec::new()).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("--size"), "{err}");
+        plan.size = (320, 240);
+        plot(&plan, &mut Vec::new()).unwrap();
+        let png = ::image::open(&plan.out).unwrap();
+        assert_eq!((png.width(), png.height()), (320, 240));
+        plan.size = crate::output::plot::PLOT_SIZE;
         plan.out = dir.join("curves.svg");
         let mut said = Vec::new();
         plot(&plan, &mut said).unwrap();

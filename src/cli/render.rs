@@ -15,10 +15,12 @@
 //! [`CliError::Interrupted`] (exit code 130). A frame that fails (a write error, a non-finite
 //! pixel) does not stop the others; the command then fails with exit code 1 naming them.
 //!
-//! `--movie FILE` (a `.gif`, [`crate::output::movie`]) assembles the PNG frames of every frame
-//! of the plan, rendered or skipped, in order, once all of them succeeded. It is checked before
-//! anything is rendered: the extension, the frame rate, that PNG frames are written, and that
-//! there is no `--shard` (a shard holds only part of the sequence).
+//! `--movie FILE` (`.mp4`: H.264; `.gif`: a looping GIF; [`crate::output::movie`]) assembles
+//! the PNG frames of every frame of the plan, rendered or skipped, in order, once all of them
+//! succeeded, at the rate that keeps the scene's time (`movie_fps`), and reports its frames,
+//! size, length and the time it took. It is checked before anything is rendered: the
+//! extension, the frame rate and the size (what the format holds), that PNG frames are
+//! written, and that there is no `--shard` (a shard holds only part of the sequence).
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -26,12 +28,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::CliError;
+use crate::output::caption::burn_captions;
 use crate::output::image::{
     ExrOptions, ExrPrecision, ImageError, PngOptions, verify_image, write_exr_with_metadata,
     write_png_with_metadata,
 };
 use crate::output::memory::peak_memory_bytes;
-use crate::output::movie::{MovieKind, check_gif_fps, movie_kind_for, write_gif};
+use crate::output::movie::{MovieError, movie_kind, write_movie};
 use crate::output::sequence::{OutputPattern, Shard, parse_frames};
 use crate::render::frame::{RenderError, RenderSettings};
 use crate::render::renderer::render_cancellable;
@@ -48,6 +51,12 @@ pub enum SceneSource {
     File(PathBuf),
     /// [`DEFAULT_SCENE`].
     BuiltIn,
+    /// A scene written by the program (a turntable), read as if it were the file `name`
+    /// (relative paths in it are relative to `name`'s folder).
+    Text {
+        text: String,
+        name: PathBuf,
+    },
 }
 
 /// Which files each frame gets.
@@ -76,7 +85,7 @@ pub struct RenderPlan {
     pub stats: bool,
     /// Draw a progress bar (on a terminal) instead of a line per frame.
     pub progress: bool,
-    /// Assemble the PNG frames into this movie (a `.gif`) after the last frame.
+    /// Assemble the PNG frames into this movie (a `.mp4` or `.gif`) after the last frame.
     pub movie: Option<PathBuf>,
 }
 
@@ -106,6 +115,7 @@ pub fn load_scene(source: &SceneSource) -> Result<Scene, SceneError> {
     match source {
         SceneSource::File(p) => Scene::load(p),
         SceneSource::BuiltIn => Scene::from_text(DEFAULT_SCENE, Path::new(DEFAULT_SCENE_NAME)),
+        SceneSource::Text { text, name } => Scene::from_text(text, name),
     }
 }
 
@@ -152,13 +162,16 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
         Formats { png: !exr, exr }
     });
-    // The movie, checked before any work.
-    if let Some(movie) = &plan.movie {
-        let usage = |e: crate::output::movie::MovieError| CliError::Usage(format!("--movie: {e}"));
-        let first = frames.first().copied().unwrap_or(0);
-        match movie_kind_for(movie, &pattern.ffmpeg_pattern("png"), first, s.fps).map_err(usage)? {
-            MovieKind::Gif => check_gif_fps(movie_fps(&frames, s.fps), movie).map_err(usage)?,
-        }
+    // The movie's kind, checked before any work (its rate and size below, once the resolution
+    // is known).
+    let usage = |e: MovieError| CliError::Usage(format!("--movie: {e}"));
+    let movie_kind = plan
+        .movie
+        .as_deref()
+        .map(movie_kind)
+        .transpose()
+        .map_err(usage)?;
+    if plan.movie.is_some() {
         if plan.shard.is_some() {
             return Err(CliError::Usage(
                 "--movie cannot be used with --shard: a shard renders only part of the \
@@ -201,6 +214,10 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
     };
     base.validate()
         .map_err(|e| CliError::Usage(e.to_string()))?;
+    if let (Some(kind), Some(movie)) = (movie_kind, &plan.movie) {
+        kind.check(movie_fps(&frames, s.fps), width, height, movie)
+            .map_err(usage)?;
+    }
     if plan.threads == Some(0) {
         return Err(CliError::Usage("--threads must be at least 1".into()));
     }
@@ -218,6 +235,7 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
     for &frame in &frames {
         let world = scene.at_aspect(frame, aspect)?;
         scene.shapes_at(frame, &world.camera, height)?;
+        scene.captions_at(frame, &world.camera)?;
     }
     // The output folders, so that an unwritable path fails before any work.
     if let Some(&first) = frames.first() {
@@ -236,6 +254,7 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
     let scene_name = match &plan.scene {
         SceneSource::File(p) => p.display().to_string(),
         SceneSource::BuiltIn => DEFAULT_SCENE_NAME.to_owned(),
+        SceneSource::Text { name, .. } => name.display().to_string(),
     };
     let bar = (plan.progress && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(frames.len() as u64);
@@ -284,7 +303,7 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             ..base
         };
         let result = pool.install(|| render_cancellable(&shapes, &world, &settings, cancel));
-        let (film, stats) = match result {
+        let (mut film, stats) = match result {
             Ok(r) => r,
             Err(RenderError::Cancelled) => return Err(CliError::Interrupted),
             Err(e) => return Err(CliError::Failed(format!("frame {frame}: {e}"))),
@@ -294,6 +313,13 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
         }
         if let Some((x, y)) = film.first_non_finite() {
             let why = format!("a non-finite pixel at ({x}, {y}): a renderer bug");
+            report(format!("frame {frame}: FAILED: {why}"), out)?;
+            failed.push((frame, why));
+            continue;
+        }
+        let captions = scene.captions_at(frame, &world.camera)?;
+        if let Err(e) = burn_captions(&mut film, &captions, s.exposure) {
+            let why = format!("a caption cannot be drawn: {e}");
             report(format!("frame {frame}: FAILED: {why}"), out)?;
             failed.push((frame, why));
             continue;
@@ -394,7 +420,7 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             list.join("\n  ")
         )));
     }
-    if let Some(movie) = &plan.movie {
+    if let (Some(kind), Some(movie)) = (movie_kind, &plan.movie) {
         if cancel.load(Ordering::Relaxed) {
             return Err(CliError::Interrupted);
         }
@@ -402,9 +428,27 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             .iter()
             .filter_map(|&frame| outputs(frame).png)
             .collect();
-        write_gif(&pngs, movie_fps(&frames, s.fps), movie)
+        let t0 = Instant::now();
+        let info = write_movie(kind, &pngs, movie_fps(&frames, s.fps), movie)
             .map_err(|e| CliError::Failed(e.to_string()))?;
-        writeln!(out, "wrote {} ({} frames)", movie.display(), pngs.len())?;
+        let ((w, h), (fw, fh)) = (info.size, info.frame_size);
+        let size = if info.size == info.frame_size {
+            format!("{w}x{h}")
+        } else {
+            format!("{fw}x{fh} padded to {w}x{h}")
+        };
+        let length = if info.bytes < 1_000_000 {
+            format!("{:.1} kB", info.bytes as f64 / 1e3)
+        } else {
+            format!("{:.2} MB", info.bytes as f64 / 1e6)
+        };
+        writeln!(
+            out,
+            "wrote {} ({} frames, {size}, {length}) in {:.2} s",
+            movie.display(),
+            info.frames,
+            t0.elapsed().as_secs_f64()
+        )?;
     }
     Ok(())
 }

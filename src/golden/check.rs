@@ -12,6 +12,7 @@
 //! default only frames that are missing or fail, all with `force`; never when the environment
 //! variable `CI` is set (a CI job must not rewrite the goldens it checks).
 
+use crate::output::caption::burn_captions;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -178,10 +179,15 @@ pub fn render_test_frame(
         samples: test.samples,
         ..scene.render_settings(frame)
     };
-    let (film, _) = render(&shapes, &world, &settings).map_err(|e| e.to_string())?;
+    let (mut film, _) = render(&shapes, &world, &settings).map_err(|e| e.to_string())?;
     if let Some((x, y)) = film.first_non_finite() {
         return Err(format!("the render has a non-finite pixel at ({x}, {y})"));
     }
+    let captions = scene
+        .captions_at(frame, &world.camera)
+        .map_err(|e| e.to_string())?;
+    burn_captions(&mut film, &captions, scene.settings().exposure)
+        .map_err(|e| format!("a caption cannot be drawn: {e}"))?;
     Ok((film, settings))
 }
 

@@ -1,16 +1,27 @@
-//! Curves over time as an SVG: each object's angular speed (degrees per second) in the top
-//! panel and its angle from its first orientation (degrees) in the bottom one, every object on
-//! both (`inbetween plot`). Pure data in, a file out, written atomically like the images.
+//! Curves over time as an SVG or a PNG: each object's angular speed (degrees per second) in
+//! the top panel and its angle from its first orientation (degrees) in the bottom one, every
+//! object on both (`inbetween plot`). Pure data in, a file out, written atomically like the
+//! images.
 //!
-//! Text (title, axis descriptions, tick labels, legend) are SVG `<text>` elements laid out
-//! from plotters' own size estimate: no font library is linked, the viewer draws the glyphs.
+//! **SVG.** Text (title, axis descriptions, tick labels, legend) are SVG `<text>` elements laid
+//! out from plotters' own size estimate: no font library is linked, the viewer draws the glyphs.
+//!
+//! **PNG.** The same drawing on an 8-bit image through a plotters backend of ours, with text set
+//! in the shipped font ([`crate::output::text`]). It is drawn at twice the size (every length
+//! doubled) and reduced by averaging each 2x2 block of sRGB codes, which antialiases plotters'
+//! integer-vertex lines; the file is opaque 8-bit RGB, the same bytes for the same curves.
 
 use std::path::Path;
 
+use ::image::codecs::png::PngEncoder;
+use ::image::{ExtendedColorType, ImageEncoder, Rgba, RgbaImage};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use thiserror::Error;
 
 use crate::output::image::{ImageError, write_bytes_atomically};
+
+mod backend;
 
 /// One object's curves. `speed` holds `(t, degrees per second)` (samples between frames, at
 /// their midpoint times), `angle` holds `(t, degrees from the first sample)` at the frames.
@@ -26,69 +37,146 @@ pub struct PlotCurves {
 pub enum PlotError {
     #[error("drawing the plot failed: {0}")]
     Draw(String),
+    #[error("plot size {0}x{1}: each side must be from {MIN_PLOT_SIDE} to {MAX_PLOT_SIDE} pixels")]
+    BadSize(u32, u32),
     #[error(transparent)]
     Write(#[from] ImageError),
 }
 
-/// The SVG's size in pixels.
+/// The plot's default size in pixels.
 pub const PLOT_SIZE: (u32, u32) = (960, 720);
+/// The smallest side of a plot, in pixels.
+pub const MIN_PLOT_SIDE: u32 = 200;
+/// The largest side of a plot, in pixels.
+pub const MAX_PLOT_SIDE: u32 = 8192;
 
-/// Renders the two panels to SVG text.
-pub fn render_svg(title: &str, curves: &[PlotCurves]) -> Result<String, PlotError> {
+/// Whether `(width, height)` is a plot size the writers accept.
+pub fn check_plot_size((w, h): (u32, u32)) -> Result<(), PlotError> {
+    let side = MIN_PLOT_SIDE..=MAX_PLOT_SIDE;
+    if side.contains(&w) && side.contains(&h) {
+        Ok(())
+    } else {
+        Err(PlotError::BadSize(w, h))
+    }
+}
+
+/// Renders the two panels to SVG text, `size` pixels.
+pub fn render_svg(
+    title: &str,
+    curves: &[PlotCurves],
+    size: (u32, u32),
+) -> Result<String, PlotError> {
+    check_plot_size(size)?;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, PLOT_SIZE).into_drawing_area();
-        draw(&root, title, curves).map_err(|e| PlotError::Draw(e.to_string()))?;
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        draw(&root, title, curves, 1).map_err(|e| PlotError::Draw(e.to_string()))?;
         root.present().map_err(|e| PlotError::Draw(e.to_string()))?;
     }
     Ok(svg)
 }
 
-/// Renders the plot and writes it to `path` atomically (the folder must exist).
-pub fn write_plot_svg(path: &Path, title: &str, curves: &[PlotCurves]) -> Result<(), PlotError> {
-    let svg = render_svg(title, curves)?;
+/// Renders the two panels to an opaque image of `size` pixels (module docs).
+pub fn render_png(
+    title: &str,
+    curves: &[PlotCurves],
+    size: (u32, u32),
+) -> Result<RgbaImage, PlotError> {
+    check_plot_size(size)?;
+    let mut big = RgbaImage::from_pixel(2 * size.0, 2 * size.1, Rgba([255, 255, 255, 255]));
+    {
+        let root = backend::ImageBackend { image: &mut big }.into_drawing_area();
+        draw(&root, title, curves, 2).map_err(|e| PlotError::Draw(e.to_string()))?;
+        root.present().map_err(|e| PlotError::Draw(e.to_string()))?;
+    }
+    Ok(RgbaImage::from_fn(size.0, size.1, |x, y| {
+        let mut sum = [0u32; 3];
+        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let p = big.get_pixel(2 * x + dx, 2 * y + dy);
+            for c in 0..3 {
+                sum[c] += u32::from(p[c]);
+            }
+        }
+        Rgba([
+            ((sum[0] + 2) / 4) as u8,
+            ((sum[1] + 2) / 4) as u8,
+            ((sum[2] + 2) / 4) as u8,
+            255,
+        ])
+    }))
+}
+
+/// Renders the plot and writes it to `path` as SVG, atomically (the folder must exist).
+pub fn write_plot_svg(
+    path: &Path,
+    title: &str,
+    curves: &[PlotCurves],
+    size: (u32, u32),
+) -> Result<(), PlotError> {
+    let svg = render_svg(title, curves, size)?;
     write_bytes_atomically(path, svg.as_bytes())?;
+    Ok(())
+}
+
+/// Renders the plot and writes it to `path` as an 8-bit RGB PNG, atomically (the folder must
+/// exist).
+pub fn write_plot_png(
+    path: &Path,
+    title: &str,
+    curves: &[PlotCurves],
+    size: (u32, u32),
+) -> Result<(), PlotError> {
+    let image = render_png(title, curves, size)?;
+    let rgb: Vec<u8> = image.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect();
+    let mut bytes = Vec::new();
+    PngEncoder::new(&mut bytes)
+        .write_image(&rgb, size.0, size.1, ExtendedColorType::Rgb8)
+        .map_err(|e| PlotError::Draw(format!("encoding the PNG: {e}")))?;
+    write_bytes_atomically(path, &bytes)?;
     Ok(())
 }
 
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
-fn draw(
-    root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+/// Draws the plot; every length (text sizes, margins, strokes) is multiplied by `scale`.
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
     title: &str,
     curves: &[PlotCurves],
-) -> DrawResult {
+    scale: u32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
     root.fill(&WHITE)?;
-    let root = root.titled(title, ("sans-serif", 22))?;
+    let root = root.titled(title, ("sans-serif", 22 * scale))?;
     let panels = root.split_evenly((2, 1));
     let (t0, t1) = time_range(curves);
-    panel(
-        &panels[0],
-        "angular speed",
-        "deg/s",
-        (t0, t1),
-        curves,
-        |c| &c.speed,
-    )?;
-    panel(
+    let panel_of = |area, caption, unit, pick: fn(&PlotCurves) -> &Vec<(f64, f64)>| {
+        panel(area, caption, unit, (t0, t1), curves, pick, scale)
+    };
+    panel_of(&panels[0], "angular speed", "deg/s", |c| &c.speed)?;
+    panel_of(
         &panels[1],
         "angle from the first plotted frame",
         "deg",
-        (t0, t1),
-        curves,
         |c| &c.angle,
     )?;
     Ok(())
 }
 
-fn panel(
-    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     caption: &str,
     unit: &str,
     (t0, t1): (f64, f64),
     curves: &[PlotCurves],
-    pick: impl Fn(&PlotCurves) -> &Vec<(f64, f64)>,
-) -> DrawResult {
+    pick: fn(&PlotCurves) -> &Vec<(f64, f64)>,
+    scale: u32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
     let top = curves
         .iter()
         .flat_map(|c| pick(c).iter().map(|p| p.1))
@@ -96,29 +184,43 @@ fn panel(
         .fold(0.0f64, f64::max);
     let top = if top > 0.0 { top * 1.08 } else { 1.0 };
     let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 16))
-        .margin(10)
-        .x_label_area_size(36)
-        .y_label_area_size(56)
+        .caption(caption, ("sans-serif", 16 * scale))
+        .margin(10 * scale)
+        .x_label_area_size(36 * scale)
+        .y_label_area_size(56 * scale)
         .build_cartesian_2d(t0..t1, 0.0..top)?;
-    chart.configure_mesh().x_desc("t (s)").y_desc(unit).draw()?;
+    // plotters' default mesh with the axes scaled; the grid's lines stay one pixel wide, so
+    // in a PNG they come out at half their strength, lighter than the curves.
+    chart
+        .configure_mesh()
+        .axis_style(BLACK.stroke_width(scale))
+        .label_style(("sans-serif", 12 * scale))
+        .axis_desc_style(("sans-serif", 12 * scale))
+        .x_desc("t (s)")
+        .y_desc(unit)
+        .draw()?;
+    let stroke = 2 * scale;
     for (i, c) in curves.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
         let points = pick(c)
             .iter()
             .copied()
             .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let legend = 20 * scale as i32;
         chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))?
+            .draw_series(LineSeries::new(points, color.stroke_width(stroke)))?
             .label(c.name.as_str())
             .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                PathElement::new(vec![(x, y), (x + legend, y)], color.stroke_width(stroke))
             });
     }
     chart
         .configure_series_labels()
+        .label_font(("sans-serif", 12 * scale))
+        .legend_area_size(30 * scale)
+        .margin(10 * scale)
         .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
+        .border_style(BLACK.stroke_width(scale))
         .position(SeriesLabelPosition::UpperRight)
         .draw()?;
     Ok(())
@@ -172,7 +274,7 @@ pub(crate) mod tests {
         let dir = std::env::temp_dir().join(format!("inbetween-plot-unit-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("curves.svg");
-        write_plot_svg(&path, "test", &curves()).unwrap();
+        write_plot_svg(&path, "test", &curves(), PLOT_SIZE).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
         let body = text.trim_start();
@@ -183,14 +285,48 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn the_png_shows_every_curve_in_its_colour_and_is_deterministic() {
+        let a = render_png("test", &curves(), PLOT_SIZE).unwrap();
+        assert_eq!(a.dimensions(), PLOT_SIZE);
+        for i in 0..2 {
+            let c = Palette99::pick(i).to_rgba();
+            let n = a.pixels().filter(|p| p.0 == [c.0, c.1, c.2, 255]).count();
+            assert!(n > 200, "curve {i}: {n} pixels of its colour");
+        }
+        // Black text and axes, a white background.
+        let dark = a
+            .pixels()
+            .filter(|p| p.0[..3].iter().all(|&c| c < 64))
+            .count();
+        assert!(dark > 2000, "{dark} dark pixels");
+        assert_eq!(a.get_pixel(2, 2).0, [255, 255, 255, 255]);
+        let b = render_png("test", &curves(), PLOT_SIZE).unwrap();
+        assert!(a == b);
+    }
+
+    #[test]
     fn degenerate_input_still_draws() {
         let one = PlotCurves {
             name: "still".into(),
             speed: vec![],
             angle: vec![(2.0, 0.0)],
         };
-        let svg = render_svg("one frame", &[one]).unwrap();
+        let svg = render_svg("one frame", std::slice::from_ref(&one), PLOT_SIZE).unwrap();
         assert!(has_text(&svg, "still"));
-        assert!(render_svg("nothing", &[]).unwrap().starts_with("<svg"));
+        assert!(
+            render_svg("nothing", &[], PLOT_SIZE)
+                .unwrap()
+                .starts_with("<svg")
+        );
+        // The PNG too, at its size, and bad sizes are refused.
+        let png = render_png("one frame", &[one], (300, 200)).unwrap();
+        assert_eq!(png.dimensions(), (300, 200));
+        render_png("nothing", &[], (200, 200)).unwrap();
+        for bad in [(0, 100), (199, 300), (300, MAX_PLOT_SIDE + 1)] {
+            assert!(matches!(
+                render_png("x", &[], bad),
+                Err(PlotError::BadSize(..))
+            ));
+        }
     }
 }

@@ -126,6 +126,31 @@ impl Camera {
         self.world_from_camera.translation
     }
 
+    /// Where a world point appears on the image: normalized device coordinates (`x` right, `y`
+    /// up, `[−1, 1]` across the image), the inverse of [`Camera::ray`] for a pinhole. `None`
+    /// for a point that is not in front of a perspective camera (at or behind its plane).
+    pub fn project(&self, world: Vec3A) -> Option<Vec2> {
+        let basis = &self.world_from_camera.matrix3;
+        // The basis is orthonormal: its transpose is its inverse.
+        let d = world - self.world_from_camera.translation;
+        let p = Vec3A::new(
+            d.dot(basis.x_axis),
+            d.dot(basis.y_axis),
+            d.dot(basis.z_axis),
+        );
+        let (x, y) = match self.projection {
+            Projection::Perspective { .. } => {
+                if !(p.z < 0.0) {
+                    return None;
+                }
+                (p.x / -p.z, p.y / -p.z)
+            }
+            Projection::Orthographic { .. } => (p.x, p.y),
+        };
+        let ndc = Vec2::new(x / (self.half_height * self.aspect), y / self.half_height);
+        ndc.is_finite().then_some(ndc)
+    }
+
     /// The world ray through `ndc` (`x` right, `y` up, `[−1, 1]` over the image) with lens
     /// sample `lens ∈ [0, 1)²`. The direction is unit length.
     #[inline]
@@ -187,6 +212,43 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn project_inverts_the_ray_through_a_point() {
+        for projection in [
+            Projection::Perspective { fov_y_deg: 50.0 },
+            Projection::Orthographic { height: 4.0 },
+        ] {
+            let cam = Camera::look_at(
+                Vec3::new(1.0, 2.0, 6.0),
+                Vec3::new(0.0, 0.5, 0.0),
+                Vec3::Y,
+                projection,
+                16.0 / 9.0,
+            )
+            .unwrap();
+            for ndc in [Vec2::ZERO, Vec2::new(0.7, -0.4), Vec2::new(-1.0, 1.0)] {
+                let ray = cam.ray(ndc, Vec2::splat(0.5));
+                let point = ray.origin + ray.dir * 3.5;
+                let back = cam.project(point).unwrap();
+                assert!(
+                    (back - ndc).length() < 1e-5,
+                    "{projection:?}: {ndc} -> {back}"
+                );
+            }
+        }
+        let cam = Camera::look_at(
+            Vec3::new(0.0, 0.0, 5.0),
+            Vec3::ZERO,
+            Vec3::Y,
+            Projection::Perspective { fov_y_deg: 40.0 },
+            1.0,
+        )
+        .unwrap();
+        // Behind the camera, or in its plane: nowhere on the image.
+        assert_eq!(cam.project(Vec3A::new(0.0, 0.0, 6.0)), None);
+        assert_eq!(cam.project(Vec3A::new(1.0, 0.0, 5.0)), None);
+    }
 
     #[test]
     fn looks_down_minus_z_in_camera_space() {

@@ -10,6 +10,8 @@
 //! through the parent's linear map); where the motion stops, a one-sided difference over a frame
 //! either side is used, and where it does not move at all, the identity.
 
+mod caption;
+
 use std::borrow::Cow;
 
 use glam::{Affine3A, DAffine3, DMat3, DQuat, DVec3, Mat3A, Vec3, Vec3A};

@@ -65,6 +65,37 @@ pub struct SceneFile {
     pub materials: BTreeMap<String, MaterialFile>,
     #[serde(default)]
     pub objects: Vec<ObjectFile>,
+    /// Text burned into the frames.
+    #[serde(default)]
+    pub captions: Vec<CaptionFile>,
+}
+
+/// `[[captions]]`: a text label burned into every frame (or the frames of `frames`), either
+/// under an object (`object`, its origin plus a world-space `offset`, projected by the camera)
+/// or at a point of the picture (`at`: fractions of the width and height from the top-left
+/// corner). `anchor` says which point of the text's box sits there (default `"top"` under an
+/// object, so the text hangs below the point, and `"center"` at a point): `top-left`, `top`,
+/// `top-right`, `left`, `center`, `right`, `bottom-left`, `bottom`, `bottom-right`.
+///
+/// `text` may name the frame's numbers in braces: `{frame}`, `{t}` (seconds, 2 decimals),
+/// `{t:.1}` (1 decimal), any `[variables]` entry (`{seconds:.0}`); `{{` and `}}` are braces.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaptionFile {
+    pub text: String,
+    pub object: Option<String>,
+    /// World-space offset from the object's origin (default `[0, 0, 0]`); animated.
+    pub offset: Option<VectorFile>,
+    pub at: Option<[f64; 2]>,
+    pub anchor: Option<String>,
+    /// The font size (pixels per em) as a fraction of the picture's height (default 0.05).
+    pub size: Option<f64>,
+    /// sRGB colour, each 0 to 1 (default white).
+    pub color: Option<[f64; 3]>,
+    /// A dark outline so the text reads on any background (default `true`).
+    pub outline: Option<bool>,
+    /// Shown only in frames `[first, last]` (default every frame).
+    pub frames: Option<[u64; 2]>,
 }
 
 /// `[render]`: how the sequence is rendered. Every field has a default.

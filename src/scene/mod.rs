@@ -38,10 +38,12 @@
 
 pub mod aim;
 pub mod animate;
+pub mod caption;
 pub mod diagnostic;
 pub mod file;
 pub mod load;
 pub mod provenance;
+pub mod turntable;
 pub mod value;
 
 use std::path::{Path, PathBuf};
@@ -135,6 +137,7 @@ pub struct Scene {
     pub(crate) ambient: AnimatedVec3,
     /// The Julia sets, whose parameters move: their shapes are rebuilt per frame.
     pub(crate) julia: Vec<JuliaSpec>,
+    pub(crate) captions: Vec<caption::CaptionSpec>,
 }
 
 /// One object's place at one frame, in f64 (what `inbetween sample` prints).

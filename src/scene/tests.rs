@@ -701,3 +701,65 @@ fn orbit_errors_point_at_the_value() {
     let e = scene.at(19).unwrap_err().to_string();
     assert!(e.contains("frame 19") && e.contains("elevation"), "{e}");
 }
+
+#[test]
+fn captions_are_placed_under_their_objects_and_fill_in_the_frame() {
+    let scene = load(
+        "[variables]\nsec = \"60 * t\"\n\
+         [[objects]]\nname = \"a\"\nshape = { sphere = { radius = 1 } }\ntranslate = \"[t, 0, 0]\"\n\
+         [[captions]]\ntext = \"a at {t:.1} s\"\nobject = \"a\"\noffset = [0, -1, 0]\n\
+         [[captions]]\ntext = \"frame {frame}, {sec:.0} s\"\nat = [0.9, 0.1]\nanchor = \"top-right\"\nsize = 0.03\n\
+         [[captions]]\ntext = \"late\"\nat = [0.5, 0.5]\nframes = [10, 20]\n",
+    )
+    .unwrap();
+    let frame = scene.at(5).unwrap();
+    let captions = scene.captions_at(5, &frame.camera).unwrap();
+    assert_eq!(captions.len(), 2, "the third starts at frame 10");
+    assert_eq!(captions[0].text, "a at 0.5 s");
+    assert_eq!(captions[0].anchor, crate::output::text::Anchor::Top);
+    // The anchor is the projection of the object's origin plus the offset.
+    let ndc = frame
+        .camera
+        .project(glam::Vec3A::new(0.5, -1.0, 0.0))
+        .unwrap();
+    let (x, y) = captions[0].at;
+    assert!((x - (ndc.x + 1.0) / 2.0).abs() < 1e-6 && (y - (1.0 - ndc.y) / 2.0).abs() < 1e-6);
+    assert!(x > 0.5 && y > 0.5, "right of and below the centre: {x} {y}");
+    assert_eq!(captions[1].text, "frame 5, 30 s");
+    assert_eq!(captions[1].at, (0.9, 0.1));
+    assert_eq!(captions[1].size, 0.03);
+    assert_eq!(scene.captions_at(10, &frame.camera).unwrap().len(), 3);
+}
+
+#[test]
+fn caption_errors_point_at_the_value() {
+    let obj = "[[objects]]\nname = \"box\"\nshape = { sphere = { radius = 1 } }\n";
+    for (caption, expect, line) in [
+        ("text = \"x\"", "needs a place", 4),
+        ("text = \"x\"\nobject = \"bx\"", "did you mean \"box\"", 6),
+        ("text = \"x\"\nobject = \"box\"\nat = [0, 0]", "not both", 7),
+        (
+            "text = \"x\"\nat = [0, 0]\noffset = [0, 1, 0]",
+            "has none",
+            7,
+        ),
+        ("text = \"{time}\"\nat = [0, 0]", "names nothing", 5),
+        (
+            "text = \"x\"\nat = [0, 0]\nanchor = \"topp\"",
+            "did you mean \"top\"",
+            7,
+        ),
+        ("text = \"x\"\nat = [0, 0]\nsize = 0", "above 0", 7),
+        ("text = \"x\"\nat = [0, 0]\ncolor = [1, 2, 0]", "sRGB", 7),
+        (
+            "text = \"x\"\nat = [0, 0]\nframes = [5, 2]",
+            "end before",
+            7,
+        ),
+        ("text = \"x\"\nat = [0, 0]\nfont = \"Comic\"", "font", 7),
+    ] {
+        let (msg, l, _) = error(&format!("{obj}[[captions]]\n{caption}\n"));
+        assert!(msg.contains(expect), "{caption}: {msg}");
+        assert_eq!(l, Some(head_lines() + line), "{caption}: {msg}");
+    }
+}

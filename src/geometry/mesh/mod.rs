@@ -270,6 +270,11 @@ impl Mesh {
         })
     }
 
+    /// The kept triangles' vertex positions, object space, in BVH order.
+    pub fn triangles(&self) -> &[[Vec3A; 3]] {
+        &self.tris
+    }
+
     /// Triangles kept (non-degenerate ones).
     pub fn triangle_count(&self) -> usize {
         self.triangle_count

@@ -11,6 +11,7 @@
 //! Nothing is rendered or written: a bad scene fails before any frame.
 
 mod camera;
+mod caption;
 mod julia;
 mod light;
 mod material;
@@ -339,6 +340,12 @@ impl Loader<'_> {
             lights.push(self.light(l, &object_names, &vars, &p)?);
         }
 
+        let mut captions = Vec::new();
+        for (i, c) in file.captions.iter().enumerate() {
+            let p = root.key("captions").index(i);
+            captions.push(self.caption(c, &object_names, &vars, &p)?);
+        }
+
         let order = self.evaluation_order(&objects, &file.objects)?;
         let r = &file.render;
         let background = self.opt_vec3(
@@ -372,6 +379,7 @@ impl Loader<'_> {
             background,
             ambient,
             julia,
+            captions,
         };
         // Julia sets were placeholders until the scene could be sampled: their first frame's.
         if !scene.julia.is_empty() {

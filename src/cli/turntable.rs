@@ -1,0 +1,202 @@
+//! `inbetween turntable MODEL`: one revolution of a model, framed and lit automatically
+//! ([`crate::scene::turntable`]), rendered like any scene and assembled into a movie.
+//!
+//! `--out` names a movie (`.mp4` or `.gif`: the frames go to the folder of the same name
+//! without the extension, `out/knot.mp4` → `out/knot/frame_####.png`, and stay there, so
+//! `--skip-existing` resumes a killed run), or a frame pattern or folder (frames only). The
+//! default is `out/<model>_turntable.mp4`. `--save-scene FILE` writes the scene instead of
+//! rendering it, for the user to edit and render with `inbetween render FILE`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use super::CliError;
+use super::render::{RenderPlan, SceneSource, render};
+use crate::geometry::mesh::Mesh;
+use crate::output::image::write_bytes_atomically;
+use crate::scene::turntable::{ModelBounds, Turntable, turntable_scene};
+
+/// What `inbetween turntable` does.
+#[derive(Debug, Clone)]
+pub struct TurntablePlan {
+    pub model: PathBuf,
+    pub turntable: Turntable,
+    /// A movie (`.mp4`, `.gif`), a frame pattern with `#`s, or a folder.
+    pub out: Option<String>,
+    /// Write the scene file here and stop.
+    pub save_scene: Option<PathBuf>,
+    pub threads: Option<usize>,
+    pub skip_existing: bool,
+    pub preview: bool,
+    pub stats: bool,
+    pub progress: bool,
+}
+
+/// Parses a colour: `#rrggbb` (sRGB, as colour pickers give it) or `r,g,b` (linear, 0 to 1
+/// or more).
+pub fn parse_colour(text: &str) -> Result<[f64; 3], String> {
+    let t = text.trim();
+    if let Some(hex) = t.strip_prefix('#') {
+        if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
+            return Err(format!("`{text}` is not a colour: use #rrggbb or r,g,b"));
+        }
+        let mut c = [0.0; 3];
+        for (i, v) in c.iter_mut().enumerate() {
+            let code = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).map_err(|e| e.to_string())?;
+            *v = srgb_to_linear(code as f64 / 255.0);
+        }
+        return Ok(c);
+    }
+    let parts: Vec<&str> = t.split(',').map(str::trim).collect();
+    let values: Option<Vec<f64>> = parts.iter().map(|p| p.parse::<f64>().ok()).collect();
+    match values {
+        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x >= 0.0) => {
+            Ok([v[0], v[1], v[2]])
+        }
+        _ => Err(format!(
+            "`{text}` is not a colour: use #rrggbb (sRGB) or r,g,b (linear, each at least 0)"
+        )),
+    }
+}
+
+fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The movie the output names, if any.
+fn movie_of(out: &str) -> Option<PathBuf> {
+    let ext = Path::new(out).extension()?.to_str()?.to_ascii_lowercase();
+    matches!(ext.as_str(), "mp4" | "gif").then(|| PathBuf::from(out))
+}
+
+/// `path` written relative to `base` (a folder) when it lies inside it, else absolute.
+fn path_from(base: &Path, path: &Path) -> PathBuf {
+    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_owned());
+    let (base, path) = (abs(base), abs(path));
+    match path.strip_prefix(&base) {
+        Ok(rel) => rel.to_owned(),
+        Err(_) => path,
+    }
+}
+
+/// Renders (or writes, with `--save-scene`) the turntable of the plan's model.
+pub fn turntable(
+    plan: &TurntablePlan,
+    out: &mut dyn Write,
+    cancel: &AtomicBool,
+) -> Result<(), CliError> {
+    let mesh = Mesh::from_obj(&plan.model, plan.turntable.smooth)
+        .map_err(|e| CliError::Usage(format!("{e}")))?;
+    let bounds = ModelBounds::of_mesh(&mesh).ok_or_else(|| {
+        CliError::Usage(format!(
+            "{}: the model has no finite vertices",
+            plan.model.display()
+        ))
+    })?;
+    let model_dir = plan
+        .model
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let bad = |e: crate::scene::turntable::TurntableError| {
+        CliError::Usage(format!("{}: {e}", plan.model.display()))
+    };
+
+    if let Some(file) = &plan.save_scene {
+        if file.extension().and_then(|e| e.to_str()) != Some("toml") {
+            return Err(CliError::Usage(format!(
+                "--save-scene: `{}` should be a .toml file",
+                file.display()
+            )));
+        }
+        let scene_dir = file
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let model = path_from(scene_dir, &plan.model);
+        let text =
+            turntable_scene(&model.to_string_lossy(), &bounds, &plan.turntable).map_err(bad)?;
+        write_bytes_atomically(file, text.as_bytes())
+            .map_err(|e| CliError::Failed(format!("{}: {e}", file.display())))?;
+        writeln!(
+            out,
+            "wrote {} (render it with `inbetween render {}`)",
+            file.display(),
+            file.display()
+        )?;
+        return Ok(());
+    }
+
+    // Loaded as if it were a file beside the model, so the mesh path is the model's name.
+    let name = plan
+        .model
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = plan
+        .model
+        .file_stem()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".to_owned());
+    let text = turntable_scene(&name, &bounds, &plan.turntable).map_err(bad)?;
+    let target = plan
+        .out
+        .clone()
+        .unwrap_or_else(|| format!("out/{stem}_turntable.mp4"));
+    let movie = movie_of(&target);
+    let has_extension = Path::new(&target).extension().is_some();
+    if movie.is_none() && has_extension && !target.contains('#') && !Path::new(&target).is_dir() {
+        return Err(CliError::Usage(format!(
+            "--out: `{target}` is neither a movie (.mp4, .gif), a frame pattern with #### nor a \
+             folder"
+        )));
+    }
+    let frames = match &movie {
+        Some(m) => m.with_extension("").to_string_lossy().into_owned(),
+        None => target.clone(),
+    };
+    let mut render_plan = RenderPlan::new(SceneSource::Text {
+        text,
+        name: model_dir.join(format!("{stem}.turntable.toml")),
+    });
+    render_plan.out = Some(frames);
+    render_plan.movie = movie;
+    render_plan.threads = plan.threads;
+    render_plan.skip_existing = plan.skip_existing;
+    render_plan.preview = plan.preview;
+    render_plan.stats = plan.stats;
+    render_plan.progress = plan.progress;
+    render(&render_plan, out, cancel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colours_parse_as_srgb_hex_or_linear_triples() {
+        assert_eq!(parse_colour("#000000").unwrap(), [0.0; 3]);
+        assert_eq!(parse_colour("#ffffff").unwrap(), [1.0; 3]);
+        let mid = parse_colour("#808080").unwrap()[0];
+        assert!((mid - 0.2158605).abs() < 1e-6, "{mid}");
+        assert_eq!(parse_colour(" 0.1, 0.2 ,3").unwrap(), [0.1, 0.2, 3.0]);
+        for bad in [
+            "", "#12345", "#gggggg", "1,2", "1,2,3,4", "1,-2,3", "a,b,c", "nan,0,0",
+        ] {
+            assert!(parse_colour(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn movies_are_named_by_extension() {
+        assert_eq!(movie_of("a/b.mp4"), Some(PathBuf::from("a/b.mp4")));
+        assert_eq!(movie_of("b.GIF"), Some(PathBuf::from("b.GIF")));
+        assert_eq!(movie_of("frames/f_####.png"), None);
+        assert_eq!(movie_of("frames"), None);
+    }
+}

@@ -1,0 +1,277 @@
+//! Captions: text labels of a scene (`[[captions]]`), placed per frame on the picture and burned
+//! into the frames by [`crate::output::caption`].
+//!
+//! A caption's text is a [`Template`]: literal text and the frame's numbers in braces
+//! (`{frame}`, `{t}`, `{t:.1}`, `{seconds:.0}` for a `[variables]` entry), checked when the
+//! scene loads. Its place is either under an object (its origin plus a world offset, projected
+//! by the frame's camera) or a fixed point of the picture; both are given as fractions of the
+//! picture's width and height, so a caption sits in the same place at any resolution, and its
+//! size is a fraction of the picture's height for the same reason.
+
+use std::fmt::Write;
+
+use crate::output::text::Anchor;
+use crate::scene::value::AnimatedVec3;
+
+/// A caption of one frame, ready to draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Caption {
+    /// The text with the frame's numbers filled in.
+    pub text: String,
+    /// Where the anchor goes: fractions of the picture's width and height from its top-left
+    /// corner (outside `[0, 1]` is off the picture).
+    pub at: (f32, f32),
+    pub anchor: Anchor,
+    /// Pixels per em as a fraction of the picture's height.
+    pub size: f32,
+    /// sRGB, each 0 to 1.
+    pub color: [f32; 3],
+    pub outline: bool,
+}
+
+/// The largest caption size, as a fraction of the picture's height.
+pub const MAX_CAPTION_SIZE: f64 = 0.5;
+
+/// One piece of a caption's text.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Piece {
+    Literal(String),
+    Frame,
+    /// The time in seconds with this many decimals.
+    Time(usize),
+    /// A `[variables]` entry (its index) with this many decimals.
+    Variable(usize, usize),
+}
+
+/// A caption's text, parsed.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Template {
+    pieces: Vec<Piece>,
+}
+
+/// The most decimals a number in a caption shows.
+const MAX_DECIMALS: usize = 9;
+
+impl Template {
+    /// Parses `text`, naming variables by `variables` (the scene's `[variables]`, in order).
+    /// The error says what is wrong with which placeholder.
+    pub(crate) fn parse(text: &str, variables: &[String]) -> Result<Self, String> {
+        let mut pieces = Vec::new();
+        let mut literal = String::new();
+        let mut chars = text.chars().peekable();
+        while let Some(c) = chars.next() {
+            match c {
+                '{' if chars.peek() == Some(&'{') => {
+                    chars.next();
+                    literal.push('{');
+                }
+                '}' if chars.peek() == Some(&'}') => {
+                    chars.next();
+                    literal.push('}');
+                }
+                '}' => return Err("a lone `}` (write `}}` for a brace)".to_owned()),
+                '{' => {
+                    let mut inner = String::new();
+                    loop {
+                        match chars.next() {
+                            Some('}') => break,
+                            Some(c) => inner.push(c),
+                            None => {
+                                return Err(format!(
+                                    "`{{{inner}` is not closed (write `{{{{` for a brace)"
+                                ));
+                            }
+                        }
+                    }
+                    if !literal.is_empty() {
+                        pieces.push(Piece::Literal(std::mem::take(&mut literal)));
+                    }
+                    pieces.push(Self::placeholder(&inner, variables)?);
+                }
+                c => literal.push(c),
+            }
+        }
+        if !literal.is_empty() {
+            pieces.push(Piece::Literal(literal));
+        }
+        Ok(Self { pieces })
+    }
+
+    fn placeholder(inner: &str, variables: &[String]) -> Result<Piece, String> {
+        let (name, format) = match inner.split_once(':') {
+            Some((n, f)) => (n.trim(), Some(f.trim())),
+            None => (inner.trim(), None),
+        };
+        let decimals = match format {
+            None => None,
+            Some(f) => {
+                let n = f
+                    .strip_prefix('.')
+                    .and_then(|d| d.parse::<usize>().ok())
+                    .filter(|d| *d <= MAX_DECIMALS);
+                match n {
+                    Some(n) => Some(n),
+                    None => {
+                        return Err(format!(
+                            "`{{{inner}}}`: the format is `:.N`, N decimals from 0 to \
+                             {MAX_DECIMALS}"
+                        ));
+                    }
+                }
+            }
+        };
+        match name {
+            "frame" if decimals.is_none() => Ok(Piece::Frame),
+            "frame" => Err("`{frame}` is a whole number and takes no format".to_owned()),
+            "t" => Ok(Piece::Time(decimals.unwrap_or(2))),
+            _ => match variables.iter().position(|v| v == name) {
+                Some(i) => Ok(Piece::Variable(i, decimals.unwrap_or(2))),
+                None => {
+                    let mut known = vec!["frame".to_owned(), "t".to_owned()];
+                    known.extend(variables.iter().cloned());
+                    Err(format!(
+                        "`{{{inner}}}` names nothing: a caption may show {}",
+                        known
+                            .iter()
+                            .map(|k| format!("{{{k}}}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
+                }
+            },
+        }
+    }
+
+    /// The text at a frame.
+    pub(crate) fn fill(&self, frame: u64, t: f64, variables: &[f64]) -> String {
+        let mut out = String::new();
+        for p in &self.pieces {
+            match p {
+                Piece::Literal(s) => out.push_str(s),
+                Piece::Frame => {
+                    let _ = write!(out, "{frame}");
+                }
+                Piece::Time(d) => {
+                    let _ = write!(out, "{:.*}", d, clean(t, *d));
+                }
+                Piece::Variable(i, d) => {
+                    let v = variables.get(*i).copied().unwrap_or(f64::NAN);
+                    let _ = write!(out, "{:.*}", d, clean(v, *d));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// No "-0.00": a value that rounds to zero at `decimals` prints as zero.
+fn clean(v: f64, decimals: usize) -> f64 {
+    let scale = 10f64.powi(decimals as i32);
+    if (v * scale).round() == 0.0 { 0.0 } else { v }
+}
+
+/// Where a caption sits.
+#[derive(Debug, Clone)]
+pub(crate) enum CaptionPlace {
+    /// Under an object (index into `objects`): its origin plus a world offset.
+    Object { object: usize, offset: AnimatedVec3 },
+    /// A fixed point of the picture.
+    At((f32, f32)),
+}
+
+/// A loaded `[[captions]]` entry.
+#[derive(Debug, Clone)]
+pub(crate) struct CaptionSpec {
+    pub template: Template,
+    pub place: CaptionPlace,
+    pub anchor: Anchor,
+    pub size: f32,
+    pub color: [f32; 3],
+    pub outline: bool,
+    pub frames: Option<[u64; 2]>,
+}
+
+/// Parses an anchor's name.
+pub(crate) fn parse_anchor(name: &str) -> Option<Anchor> {
+    Some(match name {
+        "top-left" => Anchor::TopLeft,
+        "top" => Anchor::Top,
+        "top-right" => Anchor::TopRight,
+        "left" => Anchor::Left,
+        "center" => Anchor::Center,
+        "right" => Anchor::Right,
+        "bottom-left" => Anchor::BottomLeft,
+        "bottom" => Anchor::Bottom,
+        "bottom-right" => Anchor::BottomRight,
+        _ => return None,
+    })
+}
+
+/// The anchors' names, for messages.
+pub(crate) const ANCHORS: [&str; 9] = [
+    "top-left",
+    "top",
+    "top-right",
+    "left",
+    "center",
+    "right",
+    "bottom-left",
+    "bottom",
+    "bottom-right",
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vars() -> Vec<String> {
+        vec!["seconds".to_owned(), "w".to_owned()]
+    }
+
+    #[test]
+    fn templates_fill_in_the_frame_time_and_variables() {
+        let t = Template::parse(
+            "frame {frame}, t = {t} s, {seconds:.0} s, w {w:.3}",
+            &vars(),
+        )
+        .unwrap();
+        assert_eq!(
+            t.fill(12, 0.5, &[59.6, 1.0 / 3.0]),
+            "frame 12, t = 0.50 s, 60 s, w 0.333"
+        );
+        let t = Template::parse("{{braces}} {t:.1}", &vars()).unwrap();
+        assert_eq!(t.fill(0, -0.0001, &[0.0, 0.0]), "{braces} 0.0");
+        assert_eq!(t.fill(0, 2.25, &[]), "{braces} 2.2");
+        assert_eq!(
+            Template::parse("slerp", &[]).unwrap().fill(3, 0.0, &[]),
+            "slerp"
+        );
+        assert_eq!(Template::parse("", &[]).unwrap().fill(3, 0.0, &[]), "");
+    }
+
+    #[test]
+    fn bad_templates_say_what_is_wrong() {
+        for (text, expect) in [
+            (
+                "{time}",
+                "names nothing: a caption may show {frame}, {t}, {seconds}, {w}",
+            ),
+            ("{t:2}", "the format is `:.N`"),
+            ("{t:.99}", "the format is `:.N`"),
+            ("{frame:.1}", "takes no format"),
+            ("{t", "is not closed"),
+            ("a } b", "lone `}`"),
+        ] {
+            let e = Template::parse(text, &vars()).unwrap_err();
+            assert!(e.contains(expect), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn every_anchor_name_parses() {
+        for name in ANCHORS {
+            assert!(parse_anchor(name).is_some(), "{name}");
+        }
+        assert_eq!(parse_anchor("middle"), None);
+    }
+}
