@@ -234,6 +234,47 @@ keys = [
         }
     }
 
+    /// The shipped scene's plot: between its keys (0.25 s and 3.25 s, 170 degrees), slerp's
+    /// speed is flat within 1 % and nlerp's is not.
+    #[test]
+    fn the_shipped_speed_scene_plots_flat_slerp_and_uneven_nlerp() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/lerp_vs_slerp_speed.toml");
+        let scene = Scene::load(&path).unwrap();
+        let curves = sample_curves(&scene, &names(&["nlerp", "slerp"]), None).unwrap();
+        let between = |c: &PlotCurves| -> Vec<f64> {
+            c.speed
+                .iter()
+                .filter(|(t, _)| *t > 0.25 && *t < 3.25)
+                .map(|p| p.1)
+                .collect()
+        };
+        let spread = |v: &[f64]| {
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            ((hi - mean).max(mean - lo) / mean, mean)
+        };
+        let (nlerp, slerp) = (between(&curves[0]), between(&curves[1]));
+        assert!(slerp.len() > 60, "{} samples", slerp.len());
+        let (slerp_spread, slerp_mean) = spread(&slerp);
+        assert!(
+            slerp_spread < 0.01,
+            "slerp's speed varies by {slerp_spread}"
+        );
+        assert!(
+            (slerp_mean - 170.0 / 3.0).abs() < 0.01 * 170.0 / 3.0,
+            "{slerp_mean}"
+        );
+        let (nlerp_spread, _) = spread(&nlerp);
+        assert!(
+            nlerp_spread > 0.2,
+            "nlerp's speed varies by only {nlerp_spread}"
+        );
+    }
+
     #[test]
     fn frames_lists_and_bad_names() {
         let s = scene();
