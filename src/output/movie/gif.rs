@@ -1,8 +1,14 @@
 //! GIF movies: a looping animated GIF of the frames' stored 8-bit sRGB codes (an RGBA frame
-//! keeps its fully transparent pixels transparent). Each frame gets its own 256-colour palette
-//! from the NeuQuant quantizer (the `image` crate's GIF encoder at its best-quality setting,
-//! which keeps the exact colours of a frame that has 256 or fewer), so a smooth gradient in one
-//! shot does not share its palette with the next.
+//! keeps its fully transparent pixels transparent, and each frame clears to the background
+//! before the next, so nothing shows through). Each frame gets its own 256-colour palette from
+//! the `gif` crate's NeuQuant quantizer at its best-quality setting (which keeps the exact
+//! colours of a frame that has 256 or fewer), so a smooth gradient in one shot does not share
+//! its palette with the next.
+//!
+//! **Speed.** Quantizing is most of the work (about 0.7 s for a 1280x720 frame) and each frame
+//! is quantized alone, so frames are read and quantized in parallel (rayon), a batch of a few
+//! per worker at a time so memory stays bounded, then written in order: the bytes are the same
+//! for any number of threads.
 //!
 //! **Timing.** A GIF's frame delays are whole hundredths of a second, so most frame rates
 //! cannot be met by one delay: 24 fps would be 4.17 cs. Delays alternate instead
@@ -14,8 +20,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ::image::codecs::gif::{GifEncoder, Repeat};
-use ::image::{Delay, Frame};
+use rayon::prelude::*;
 
 use super::{MovieError, MovieInfo, file_length, read_frame};
 use crate::output::image::write_bytes_atomically;
@@ -57,7 +62,8 @@ pub fn gif_delays(fps: f64, count: usize) -> Vec<u16> {
 ///
 /// [`MovieError::NoFrames`], [`MovieError::FrameRate`] (before any frame is read),
 /// [`MovieError::Read`] for a frame that does not open or decode, [`MovieError::SizeMismatch`]
-/// for one whose size differs from the first's, [`MovieError::Encode`], and the file errors of
+/// for one whose size differs from the first's, [`MovieError::GifSize`] for frames wider or
+/// taller than 65 535 pixels, [`MovieError::GifEncode`], and the file errors of
 /// an atomic write ([`MovieError::Write`]: the folder must exist). On any error nothing is
 /// written.
 pub fn write_gif(frames: &[PathBuf], fps: f64, path: &Path) -> Result<MovieInfo, MovieError> {
@@ -67,31 +73,51 @@ pub fn write_gif(frames: &[PathBuf], fps: f64, path: &Path) -> Result<MovieInfo,
         });
     }
     check_gif_fps(fps, path)?;
-    let encode_error = |source| MovieError::Encode {
+    let delays = gif_delays(fps, frames.len());
+    // The first frame sets the size the others must have.
+    let first = read_frame(frames, 0, None, path)?;
+    let (w, h) = (first.width(), first.height());
+    drop(first);
+    let (Ok(w16), Ok(h16)) = (u16::try_from(w), u16::try_from(h)) else {
+        return Err(MovieError::GifSize {
+            path: path.to_path_buf(),
+            width: w,
+            height: h,
+        });
+    };
+    let gif_error = |source| MovieError::GifEncode {
         path: path.to_path_buf(),
         source,
     };
-    let delays = gif_delays(fps, frames.len());
     let mut bytes = Vec::new();
-    let mut first_size: Option<(u32, u32)> = None;
     {
-        // Speed 1: NeuQuant learns from every pixel (the best palette; it costs well under a
-        // second for a 1080p frame, little beside rendering it).
-        let mut encoder = GifEncoder::new_with_speed(&mut bytes, 1);
-        encoder.set_repeat(Repeat::Infinite).map_err(encode_error)?;
-        for (i, &delay) in delays.iter().enumerate() {
-            let image = read_frame(frames, i, first_size, path)?.into_rgba8();
-            first_size.get_or_insert(image.dimensions());
-            // The encoder takes whole milliseconds and writes whole hundredths (rounding
-            // down), so a delay of `delay` cs passes through exactly.
-            let delay = Delay::from_numer_denom_ms(u32::from(delay) * 10, 1);
-            encoder
-                .encode_frame(Frame::from_parts(image, 0, 0, delay))
-                .map_err(encode_error)?;
+        let mut encoder = ::gif::Encoder::new(&mut bytes, w16, h16, &[]).map_err(gif_error)?;
+        encoder
+            .set_repeat(::gif::Repeat::Infinite)
+            .map_err(gif_error)?;
+        let batch = 2 * rayon::current_num_threads().max(1);
+        for start in (0..frames.len()).step_by(batch) {
+            let end = (start + batch).min(frames.len());
+            let quantized: Vec<::gif::Frame<'static>> = (start..end)
+                .into_par_iter()
+                .map(|i| {
+                    let mut rgba = read_frame(frames, i, Some((w, h)), path)?
+                        .into_rgba8()
+                        .into_raw();
+                    // Speed 1: NeuQuant learns from every pixel (the best palette).
+                    let mut frame = ::gif::Frame::from_rgba_speed(w16, h16, &mut rgba, 1);
+                    frame.delay = delays[i];
+                    frame.dispose = ::gif::DisposalMethod::Background;
+                    Ok(frame)
+                })
+                .collect::<Result<_, MovieError>>()?;
+            for frame in &quantized {
+                encoder.write_frame(frame).map_err(gif_error)?;
+            }
         }
     }
     write_bytes_atomically(path, &bytes)?;
-    let size = first_size.unwrap_or_default();
+    let size = (w, h);
     Ok(MovieInfo {
         frames: frames.len(),
         frame_size: size,
@@ -152,6 +178,25 @@ mod tests {
         }
         // Nothing else in the folder (no temporary file left behind).
         assert_eq!(std::fs::read_dir(&dir.0).unwrap().count(), 4);
+    }
+
+    #[test]
+    fn the_bytes_do_not_depend_on_the_thread_count() {
+        let dir = Dir::new("threads");
+        let frames: Vec<PathBuf> = (0..7)
+            .map(|i| solid(&dir.0, &format!("f{i}.png"), (9, 4), COLOURS[i % 3]))
+            .collect();
+        let write = |threads: usize, name: &str| {
+            let gif = dir.0.join(name);
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| write_gif(&frames, 10.0, &gif))
+                .unwrap();
+            std::fs::read(&gif).unwrap()
+        };
+        assert_eq!(write(1, "one.gif"), write(3, "three.gif"));
     }
 
     #[test]

@@ -131,10 +131,19 @@ pub enum MovieError {
         height: u32,
     },
     #[error("{}: GIF encoding failed: {source}", path.display())]
-    Encode {
+    GifEncode {
         path: PathBuf,
         #[source]
-        source: ::image::ImageError,
+        source: ::gif::EncodingError,
+    },
+    #[error(
+        "{}: the frames are {width}x{height}, larger than a GIF holds (65535 a side)",
+        path.display()
+    )]
+    GifSize {
+        path: PathBuf,
+        width: u32,
+        height: u32,
     },
     #[error("{}: H.264 encoding of the frame {} failed: {source}", path.display(), frame.display())]
     H264 {
