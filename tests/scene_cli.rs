@@ -227,6 +227,7 @@ fn check_prints_the_summary() {
         "objects    2: ball, box",
         "lights     1",
         "materials  1: red",
+        "captions   0",
     ] {
         assert!(out.contains(needle), "{needle} not in {out}");
     }
@@ -235,7 +236,7 @@ fn check_prints_the_summary() {
     assert!(out.contains("frames     0-59 (60 frames"), "{out}");
     let objects = "objects    8: floor, matrix-lerp, euler, slerp";
     assert!(
-        out.contains(objects) && out.contains("lights     2"),
+        out.contains(objects) && out.contains("lights     2") && out.contains("captions   4"),
         "{out}"
     );
 }

@@ -151,3 +151,27 @@ fn a_failed_job_is_exit_1() {
     assert!(err.contains("cannot create the output folder"), "{err}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
 }
+
+/// A caption whose offset leaves its formula's domain at frame 8 fails `check` and `render`
+/// before anything is rendered, naming the frame and the caption.
+#[test]
+fn a_caption_that_fails_at_a_frame_fails_check_and_render() {
+    let dir = TempDir::new("caption-eval");
+    let scene = dir.write(
+        "c.toml",
+        "[render]\nresolution = [32, 18]\nfps = 10\nframes = [0, 9]\nsamples = 1\n\
+         [camera]\nposition = [0, 0, 5]\n\
+         [[objects]]\nname = \"a\"\nshape = { sphere = { radius = 1 } }\n\
+         [[captions]]\ntext = \"a\"\nobject = \"a\"\noffset = \"[0, sqrt(0.75 - t), 0]\"\n",
+    );
+    let (code, _, err) = go("check", &[s(&scene)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("frame 8") && err.contains("c.toml:14:"),
+        "{err}"
+    );
+    let out = dir.join("out");
+    let (code, _, err) = go("render", &[s(&scene), "--out", s(&out)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(!out.exists(), "nothing is rendered");
+}

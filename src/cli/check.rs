@@ -21,6 +21,7 @@ pub fn check(plan: &CheckPlan, out: &mut dyn Write) -> Result<(), CliError> {
     for frame in s.frames.first..=s.frames.last {
         let world = scene.at(frame)?;
         scene.shapes_at(frame, &world.camera, s.height)?;
+        scene.captions_at(frame, &world.camera)?;
     }
     let (t0, t1) = (scene.time_of(s.frames.first), scene.time_of(s.frames.last));
     writeln!(out, "{}: ok", plan.scene.display())?;
@@ -45,6 +46,7 @@ pub fn check(plan: &CheckPlan, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(out, "  lights     {}", scene.light_count())?;
     let materials: Vec<&str> = scene.material_names().collect();
     writeln!(out, "  materials  {}{}", materials.len(), list(&materials))?;
+    writeln!(out, "  captions   {}", scene.caption_count())?;
     writeln!(out, "  hash       {}", scene.hash_hex())?;
     Ok(())
 }

@@ -9,6 +9,11 @@ use crate::scene::caption::{Caption, CaptionPlace};
 use crate::scene::diagnostic::FieldPath;
 
 impl Scene {
+    /// How many `[[captions]]` the scene has.
+    pub fn caption_count(&self) -> usize {
+        self.captions.len()
+    }
+
     /// The captions shown at frame `frame`, seen by `camera` (the frame's, from
     /// [`Scene::at_aspect`]): the text with the frame's numbers, and the place on the picture as
     /// fractions of its width and height. A caption outside its `frames`, or under an object
