@@ -14,7 +14,8 @@ use std::sync::atomic::AtomicBool;
 use super::CliError;
 use super::render::{RenderPlan, SceneSource, render};
 use crate::geometry::mesh::Mesh;
-use crate::output::image::write_bytes_atomically;
+use crate::output::image::{srgb_decode, write_bytes_atomically};
+use crate::output::movie::movie_kind;
 use crate::scene::turntable::{ModelBounds, Turntable, turntable_scene};
 
 /// What `inbetween turntable` does.
@@ -44,7 +45,7 @@ pub fn parse_colour(text: &str) -> Result<[f64; 3], String> {
         let mut c = [0.0; 3];
         for (i, v) in c.iter_mut().enumerate() {
             let code = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).map_err(|e| e.to_string())?;
-            *v = srgb_to_linear(code as f64 / 255.0);
+            *v = f64::from(srgb_decode(f32::from(code) / 255.0));
         }
         return Ok(c);
     }
@@ -60,18 +61,9 @@ pub fn parse_colour(text: &str) -> Result<[f64; 3], String> {
     }
 }
 
-fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// The movie the output names, if any.
+/// The movie the output names (a `.mp4` or `.gif`, [`movie_kind`]), if any.
 fn movie_of(out: &str) -> Option<PathBuf> {
-    let ext = Path::new(out).extension()?.to_str()?.to_ascii_lowercase();
-    matches!(ext.as_str(), "mp4" | "gif").then(|| PathBuf::from(out))
+    movie_kind(Path::new(out)).ok().map(|_| PathBuf::from(out))
 }
 
 /// `path` written relative to `base` (a folder) when it lies inside it, else absolute.

@@ -7,19 +7,13 @@
 
 use glam::{Vec3, Vec4};
 
+use crate::output::image::srgb_decode;
 use crate::render::film::Film;
 
 /// Inverse of the sRGB transfer: the linear value that the PNG writer encodes as `v`, so the
 /// pictures below are designed in display values.
 fn display(v: Vec3) -> Vec3 {
-    let d = |c: f32| {
-        let c = c.clamp(0.0, 1.0);
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
+    let d = |c: f32| srgb_decode(c.clamp(0.0, 1.0));
     Vec3::new(d(v.x), d(v.y), d(v.z))
 }
 

@@ -11,20 +11,13 @@
 
 use glam::Vec4;
 
+use crate::output::image::srgb_decode;
 use crate::output::text::{Align, Font, MAX_TEXT_SIZE, MIN_TEXT_SIZE, TextError, TextStyle};
 use crate::render::film::Film;
 use crate::scene::caption::Caption;
 
 /// The outline's opacity.
 const OUTLINE_ALPHA: f32 = 0.8;
-
-fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
 
 /// Composites `captions` over `film`, whose PNG will be written at `exposure` stops.
 ///
@@ -54,7 +47,7 @@ pub fn burn_captions(
         }
         let text = font.render(&c.text, &style)?;
         let pos = text.place((c.at.0 * width as f32, c.at.1 * height as f32), c.anchor);
-        let [r, g, b] = c.color.map(|v| srgb_to_linear(v) * gain);
+        let [r, g, b] = c.color.map(|v| srgb_decode(v) * gain);
         text.draw_linear(
             film.pixels_mut(),
             width,
@@ -123,7 +116,7 @@ mod tests {
         let full = film
             .pixels()
             .iter()
-            .filter(|p| (p.x - 1.0).abs() < 1e-6 && (p.y - srgb_to_linear(0.5)).abs() < 1e-6)
+            .filter(|p| (p.x - 1.0).abs() < 1e-6 && (p.y - srgb_decode(0.5)).abs() < 1e-6)
             .count();
         assert!(full > 20, "{full} fully inked pixels");
     }
