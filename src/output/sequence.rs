@@ -6,7 +6,7 @@
 //! 0-based, as a Slurm job array or a Kubernetes Indexed Job hands out indices; the union of
 //! the `N` shards is every frame exactly once, and block sizes differ by at most one.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use thiserror::Error;
 
@@ -192,26 +192,6 @@ impl OutputPattern {
     pub fn path_with_extension(&self, frame: u64, extension: &str) -> PathBuf {
         self.path(frame).with_extension(extension)
     }
-
-    /// The pattern as `ffmpeg` (and `printf`) spell a numbered sequence, with its extension
-    /// replaced by `extension`: `out/frame_####.exr` is `out/frame_%04d.png` for `"png"`. A
-    /// literal `%` is doubled.
-    pub fn ffmpeg_pattern(&self, extension: &str) -> String {
-        let number = if self.width > 1 {
-            format!("%0{}d", self.width)
-        } else {
-            "%d".to_owned()
-        };
-        let text = format!(
-            "{}{number}{}",
-            self.before.replace('%', "%%"),
-            self.after.replace('%', "%%")
-        );
-        Path::new(&text)
-            .with_extension(extension)
-            .to_string_lossy()
-            .into_owned()
-    }
 }
 
 #[cfg(test)]
@@ -291,9 +271,6 @@ mod tests {
             p.path_with_extension(7, "exr"),
             PathBuf::from("out/slerp/frame_0007.exr")
         );
-        assert_eq!(p.ffmpeg_pattern("png"), "out/slerp/frame_%04d.png");
-        let q = OutputPattern::parse("out/100%/f#.exr").unwrap();
-        assert_eq!(q.ffmpeg_pattern("png"), "out/100%%/f%d.png");
         assert!(OutputPattern::parse("out/frame.png").is_err());
         assert!(OutputPattern::parse("out/##_frame_##.png").is_err());
         assert_eq!(frame_time(36, 24.0), 1.5);
