@@ -82,6 +82,9 @@ enum Command {
         /// for browsers and slides; odd sizes padded to even) or FILE.gif (looping).
         #[arg(long, value_name = "FILE")]
         movie: Option<PathBuf>,
+        /// After the last frame, lay the PNG frames out as a labelled contact sheet (.png).
+        #[arg(long, value_name = "FILE")]
+        sheet: Option<PathBuf>,
     },
     /// Print the interpolation core's answer per frame and object, without rendering.
     Sample {
@@ -680,6 +683,7 @@ fn main() -> ExitCode {
             preview,
             stats,
             movie,
+            sheet,
         } => render_plan(
             scene,
             frames,
@@ -694,6 +698,7 @@ fn main() -> ExitCode {
             stats,
             movie,
         )
+        .map(|plan| RenderPlan { sheet, ..plan })
         .and_then(|plan| {
             install_ctrlc();
             let stdout = std::io::stdout();

@@ -275,3 +275,48 @@ fn bad_input_is_a_usage_error_that_writes_nothing() {
         ["corrupt.png", "frames", "notes.txt"]
     );
 }
+
+/// `render --sheet` lays out the frames it rendered, the same sheet as `inbetween sheet` of
+/// those files; with `--shard`, EXR only, or another extension it is refused before any work.
+#[test]
+fn render_makes_the_sheet_of_its_frames() {
+    let dir = TempDir::new("render-sheet");
+    let frames = dir.join("f");
+    let by_render = dir.join("by-render.png");
+    let (code, out, err) = go(
+        "render --frames 0-5 --resolution 64x36 --samples 1",
+        &[
+            s(&clock()),
+            "--out",
+            &format!("{}/", frames.display()),
+            "--sheet",
+            s(&by_render),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("(6 frames, 3x2, 208x84)"), "{out}");
+    let pngs: Vec<PathBuf> = (0..6)
+        .map(|f| frames.join(format!("frame_{f:04}.png")))
+        .collect();
+    let by_sheet = dir.join("by-sheet.png");
+    let (code, _, err) = sheet(&pngs, &by_sheet, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(read_rgb(&by_render), read_rgb(&by_sheet));
+
+    let not_written = dir.join("nothing");
+    let scene = clock();
+    for extra in [
+        vec!["--sheet", "s.jpg"],
+        vec!["--sheet", "s.png", "--shard", "0/2"],
+        vec!["--sheet", "s.png", "--format", "exr"],
+    ] {
+        let mut args = vec![s(&scene), "--out"];
+        let folder = format!("{}/", not_written.display());
+        args.push(&folder);
+        args.extend(extra.iter().copied());
+        let (code, _, err) = go("render --frames 0-1 --resolution 32x18 --samples 1", &args);
+        assert_eq!(code, 2, "{extra:?}: {err}");
+        assert!(err.contains("--sheet"), "{extra:?}: {err}");
+        assert!(!not_written.exists(), "{extra:?}");
+    }
+}

@@ -15,6 +15,9 @@
 //! [`CliError::Interrupted`] (exit code 130). A frame that fails (a write error, a non-finite
 //! pixel) does not stop the others; the command then fails with exit code 1 naming them.
 //!
+//! `--sheet FILE.png` lays the same PNG frames out as a contact sheet ([`super::sheet`]), with
+//! the same checks before anything is rendered (and the sheet's size among them).
+//!
 //! `--movie FILE` (`.mp4`: H.264; `.gif`: a looping GIF; [`crate::output::movie`]) assembles
 //! the PNG frames of every frame of the plan, rendered or skipped, in order, once all of them
 //! succeeded, at the rate that keeps the scene's time (`movie_fps`), and reports its frames,
@@ -28,6 +31,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::CliError;
+use super::sheet::SheetPlan;
 use crate::output::caption::burn_captions;
 use crate::output::image::{
     ExrOptions, ExrPrecision, ImageError, PngOptions, verify_image, write_exr_with_metadata,
@@ -36,6 +40,7 @@ use crate::output::image::{
 use crate::output::memory::peak_memory_bytes;
 use crate::output::movie::{MovieError, movie_kind, write_movie};
 use crate::output::sequence::{OutputPattern, Shard, parse_frames};
+use crate::output::sheet::{SheetLayout, SheetOptions, extension};
 use crate::render::frame::{RenderError, RenderSettings};
 use crate::render::renderer::render_cancellable;
 use crate::scene::{Scene, SceneError};
@@ -87,6 +92,8 @@ pub struct RenderPlan {
     pub progress: bool,
     /// Assemble the PNG frames into this movie (a `.mp4` or `.gif`) after the last frame.
     pub movie: Option<PathBuf>,
+    /// Lay the PNG frames out as a contact sheet (a `.png`) after the last frame.
+    pub sheet: Option<PathBuf>,
 }
 
 impl RenderPlan {
@@ -106,6 +113,7 @@ impl RenderPlan {
             stats: false,
             progress: false,
             movie: None,
+            sheet: None,
         }
     }
 }
@@ -171,22 +179,33 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
         .map(movie_kind)
         .transpose()
         .map_err(usage)?;
-    if plan.movie.is_some() {
+    // Movies and sheets are made of the whole sequence's PNG frames.
+    let assembled = [
+        ("--movie", plan.movie.is_some()),
+        ("--sheet", plan.sheet.is_some()),
+    ];
+    for (flag, _) in assembled.iter().filter(|(_, set)| *set) {
         if plan.shard.is_some() {
-            return Err(CliError::Usage(
-                "--movie cannot be used with --shard: a shard renders only part of the \
-                 sequence; render the shards without --movie, then, once all of them have \
+            return Err(CliError::Usage(format!(
+                "{flag} cannot be used with --shard: a shard renders only part of the \
+                 sequence; render the shards without {flag}, then, once all of them have \
                  finished, run the render once more without --shard, with --skip-existing \
-                 --movie FILE (it skips every frame and assembles the movie)"
-                    .into(),
-            ));
+                 {flag} FILE (it skips every frame and assembles the file)"
+            )));
         }
         if !formats.png {
-            return Err(CliError::Usage(
-                "--movie is assembled from the PNG frames, but only EXR is written; add png \
+            return Err(CliError::Usage(format!(
+                "{flag} is assembled from the PNG frames, but only EXR is written; add png \
                  (--format png,exr)"
-                    .into(),
-            ));
+            )));
+        }
+    }
+    if let Some(sheet) = &plan.sheet {
+        if extension(sheet) != "png" {
+            return Err(CliError::Usage(format!(
+                "--sheet {}: a contact sheet is written as .png",
+                sheet.display()
+            )));
         }
     }
     let outputs = |frame: u64| Outputs {
@@ -214,6 +233,10 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
     };
     base.validate()
         .map_err(|e| CliError::Usage(e.to_string()))?;
+    if plan.sheet.is_some() {
+        SheetLayout::new(frames.len(), (width, height), &SheetOptions::default())
+            .map_err(|e| CliError::Usage(format!("--sheet: {e}")))?;
+    }
     if let (Some(kind), Some(movie)) = (movie_kind, &plan.movie) {
         kind.check(movie_fps(&frames, s.fps), width, height, movie)
             .map_err(usage)?;
@@ -239,7 +262,11 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
     }
     // The output folders, so that an unwritable path fails before any work.
     if let Some(&first) = frames.first() {
-        for p in outputs(first).paths().chain(plan.movie.iter()) {
+        for p in outputs(first)
+            .paths()
+            .chain(plan.movie.iter())
+            .chain(plan.sheet.iter())
+        {
             if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).map_err(|e| {
                     CliError::Failed(format!(
@@ -409,10 +436,12 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             .iter()
             .map(|(f, why)| format!("frame {f}: {why}"))
             .collect();
-        let movie = match &plan.movie {
-            Some(m) => format!("\n{} was not written", m.display()),
-            None => String::new(),
-        };
+        let movie: String = plan
+            .movie
+            .iter()
+            .chain(plan.sheet.iter())
+            .map(|m| format!("\n{} was not written", m.display()))
+            .collect();
         return Err(CliError::Failed(format!(
             "{} of {} frames failed:\n  {}{movie}",
             failed.len(),
@@ -420,14 +449,17 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
             list.join("\n  ")
         )));
     }
+    if cancel.load(Ordering::Relaxed) {
+        return Err(CliError::Interrupted);
+    }
+    let pngs: Vec<PathBuf> = frames
+        .iter()
+        .filter_map(|&frame| outputs(frame).png)
+        .collect();
+    if let Some(sheet) = &plan.sheet {
+        super::sheet::sheet(&SheetPlan::new(pngs.clone(), sheet.clone()), out)?;
+    }
     if let (Some(kind), Some(movie)) = (movie_kind, &plan.movie) {
-        if cancel.load(Ordering::Relaxed) {
-            return Err(CliError::Interrupted);
-        }
-        let pngs: Vec<PathBuf> = frames
-            .iter()
-            .filter_map(|&frame| outputs(frame).png)
-            .collect();
         let t0 = Instant::now();
         let info = write_movie(kind, &pngs, movie_fps(&frames, s.fps), movie)
             .map_err(|e| CliError::Failed(e.to_string()))?;
