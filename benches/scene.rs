@@ -31,7 +31,7 @@ fn main() {
     let (w, h) = (1280u32, 720u32);
     let aspect = w as f32 / h as f32;
     let threads = rayon::current_num_threads();
-    for samples in [scene.settings().samples, 1] {
+    for samples in [scene.settings().render.samples, 1] {
         let mut overhead = Vec::new();
         let mut renders = Vec::new();
         let rounds = 7;

@@ -10,7 +10,8 @@
 //!   two-level BVH, camera, materials, lights, the Whitted integrator, the film.
 //! - [`scene`]: the TOML scene file, validated with file positions, and `Scene::at(frame)`.
 //! - [`output`]: PNG and EXR with provenance metadata, frame lists and shards.
-//! - [`golden`]: image comparison and the golden-image checks.
+//! - [`pipeline`]: one frame, one way (evaluate, render, caption, write), for every command.
+//! - [`golden`]: image comparison and the golden-image checks, rendering through the pipeline.
 //! - [`cli`]: the commands behind the binary.
 //!
 //! See ARCHITECTURE.md for the layers, the conventions and the decisions behind them.
@@ -45,5 +46,6 @@ pub mod geometry;
 pub mod golden;
 pub mod interp;
 pub mod output;
+pub mod pipeline;
 pub mod render;
 pub mod scene;

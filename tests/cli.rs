@@ -113,12 +113,16 @@ fn bad_input_is_exit_code_2_with_a_message() {
     }
 }
 
+/// The built-in scene with every debug layer, into a folder that does not exist yet: what the
+/// retired `demo` command did, now through `render` and its one pipeline.
 #[test]
-fn demo_renders_the_lecture_scene_to_png_and_exr() {
-    let dir = std::env::temp_dir().join(format!("inbetween-cli-demo-{}", std::process::id()));
+fn render_writes_the_built_in_scene_with_aovs_and_stats() {
+    let dir = std::env::temp_dir().join(format!("inbetween-cli-aov-{}", std::process::id()));
     let out = dir.join("nested/lecture");
     let (code, stdout, err) = inbetween(&[
-        "demo",
+        "render",
+        "--frames",
+        "24",
         "--out",
         out.to_str().unwrap(),
         "--resolution",
@@ -135,34 +139,21 @@ fn demo_renders_the_lecture_scene_to_png_and_exr() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("Mrays/s"), "{stdout}");
-    let film = inbetween::output::image::read_exr(&out.with_extension("exr")).unwrap();
+    let film = inbetween::output::image::read_exr(&out.join("frame_0024.exr")).unwrap();
     assert_eq!((film.width(), film.height()), (64, 36));
     assert!(film.layer("normal").is_some() && film.layer("cost").is_some());
-    let png = inbetween::output::image::read_png(&out.with_extension("png")).unwrap();
+    assert!(film.layer("depth").is_none());
+    let png = inbetween::output::image::read_png(&out.join("frame_0024.png")).unwrap();
     assert_eq!((png.width(), png.height()), (64, 36));
+    let cost = inbetween::output::image::read_png(&out.join("frame_0024.cost.png")).unwrap();
+    assert_eq!((cost.width(), cost.height()), (64, 36));
+    assert!(!out.join("frame_0024.depth.png").exists());
     // No temporary files are left beside the frames.
-    let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
         .collect();
     assert!(leftovers.is_empty());
     std::fs::remove_dir_all(&dir).ok();
-}
-
-#[test]
-fn demo_bad_usage_is_exit_code_2() {
-    for (args, needle) in [
-        (vec!["demo", "--resolution", "64"], "WIDTHxHEIGHT"),
-        (vec!["demo", "--resolution", "0x10"], "resolution"),
-        (vec!["demo", "--samples", "0"], "samples"),
-        (vec!["demo", "--format", "jpg"], "unknown format"),
-        (vec!["demo", "--aov", "colour"], "unknown AOV"),
-        (vec!["demo", "teapot"], "unknown demo scene"),
-        (vec!["demo", "--threads", "0"], "--threads"),
-    ] {
-        let (code, out, err) = inbetween(&args);
-        assert_eq!(code, 2, "{args:?}: {out}{err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
 }

@@ -1,8 +1,10 @@
 //! Whole-frame renders with a known answer: radiometry of a Lambert sphere read back from EXR,
 //! instances against baked geometry, the torus's silhouette, Snell's law through a glass slab,
-//! and determinism across thread counts.
+//! determinism across thread counts, and cancellation (a film is whole or not at all).
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use glam::{Affine3A, Mat3, Quat, Vec2, Vec3, Vec4};
 
@@ -12,12 +14,23 @@ use inbetween::geometry::shape::Shape;
 use inbetween::geometry::shapes::{Cuboid, Plane, Sphere, Torus};
 use inbetween::output::image::{ExrOptions, ExrPrecision, read_exr, write_exr};
 use inbetween::render::camera::{Camera, Projection};
-use inbetween::render::demo::lecture_scene;
 use inbetween::render::film::Film;
+use inbetween::render::frame::RenderError;
 use inbetween::render::frame::{Aovs, Filter, Frame, RenderSettings};
 use inbetween::render::light::Light;
 use inbetween::render::material::{Material, Pattern, PatternSpace};
-use inbetween::render::renderer::render;
+use inbetween::render::renderer::{render, render_cancellable};
+use inbetween::scene::Scene;
+
+/// The still life (`benches/scenes/still_life.toml`: every kind of surface) for a picture of
+/// `aspect`, through the scene layer.
+fn still_life(aspect: f32) -> (Vec<Shape>, Frame) {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/still_life.toml");
+    let scene = Scene::load(&path).unwrap();
+    let frame = scene.at_aspect(0, aspect).unwrap();
+    (scene.shapes().to_vec(), frame)
+}
 
 fn ortho(height: f32, aspect: f32) -> Camera {
     Camera::look_at(
@@ -298,7 +311,7 @@ fn the_torus_has_no_holes_against_its_silhouette() {
 
 #[test]
 fn same_pixels_with_one_and_two_threads() {
-    let (shapes, f) = lecture_scene(1.6);
+    let (shapes, f) = still_life(1.6);
     let s = RenderSettings {
         width: 96,
         height: 54,
@@ -404,4 +417,114 @@ fn a_glass_slab_shifts_the_view_by_snells_law() {
         (x_edge.abs() - shift).abs() < 1.5 * pixel,
         "edge at {x_edge}, Snell's law says ±{shift}"
     );
+}
+
+// Cancellation: a film comes back whole, bit for bit the uncancelled one, or not at all.
+fn aov_settings(width: u32, height: u32) -> RenderSettings {
+    RenderSettings {
+        width,
+        height,
+        samples: 2,
+        aovs: Aovs {
+            normal: true,
+            depth: true,
+            albedo: true,
+            object: true,
+            cost: true,
+        },
+        ..RenderSettings::default()
+    }
+}
+
+/// A layer's name, channels and values as bits.
+type LayerBits = (String, Vec<String>, Vec<u32>);
+
+/// Every pixel and layer value as bits, with the layer names and channels.
+fn bits(film: &Film) -> (Vec<[u32; 4]>, Vec<LayerBits>) {
+    let pixels = film
+        .pixels()
+        .iter()
+        .map(|p| p.to_array().map(f32::to_bits))
+        .collect();
+    let layers = film
+        .layers()
+        .iter()
+        .map(|l| {
+            let data = l.data.iter().map(|v| v.to_bits()).collect();
+            (l.name.clone(), l.channels.clone(), data)
+        })
+        .collect();
+    (pixels, layers)
+}
+
+#[test]
+fn a_flag_set_before_the_call_cancels() {
+    let (shapes, frame) = still_life(16.0 / 9.0);
+    let cancel = AtomicBool::new(true);
+    let result = render_cancellable(&shapes, &frame, &aov_settings(32, 18), &cancel);
+    assert_eq!(result.unwrap_err(), RenderError::Cancelled);
+    assert_eq!(
+        RenderError::Cancelled.to_string(),
+        "the render was interrupted"
+    );
+    // The flag is only read.
+    assert!(cancel.load(Ordering::Relaxed));
+}
+
+#[test]
+fn invalid_settings_are_reported_before_cancellation() {
+    let (shapes, frame) = still_life(1.0);
+    let bad = RenderSettings {
+        samples: 0,
+        ..aov_settings(8, 8)
+    };
+    let result = render_cancellable(&shapes, &frame, &bad, &AtomicBool::new(true));
+    assert_eq!(result.unwrap_err(), RenderError::BadSamples(0));
+}
+
+#[test]
+fn an_unset_flag_gives_the_film_of_render_bit_for_bit() {
+    let (shapes, frame) = still_life(16.0 / 9.0);
+    let s = aov_settings(48, 27);
+    let (reference, ref_stats) = render(&shapes, &frame, &s).unwrap();
+    let cancel = AtomicBool::new(false);
+    let (film, stats) = render_cancellable(&shapes, &frame, &s, &cancel).unwrap();
+    assert_eq!((film.width(), film.height()), (48, 27));
+    assert_eq!(film.layers().len(), 5);
+    assert_eq!(bits(&film), bits(&reference));
+    assert_eq!(stats.rays, ref_stats.rays);
+    // The scene is not empty: a film of zeros would also be "equal".
+    assert!(
+        film.pixels()
+            .iter()
+            .any(|p| p.truncate().max_element() > 0.0)
+    );
+}
+
+#[test]
+fn a_flag_set_during_the_render_gives_cancelled_or_the_whole_film() {
+    // One thread, many rows: the flag is set a moment after the start, so most runs stop
+    // early; either way no partial film may come back.
+    let (shapes, frame) = still_life(1.0);
+    let s = RenderSettings {
+        samples: 4,
+        ..aov_settings(160, 160)
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let reference = pool.install(|| render(&shapes, &frame, &s).unwrap().0);
+    let cancel = AtomicBool::new(false);
+    let result = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            std::thread::sleep(Duration::from_millis(2));
+            cancel.store(true, Ordering::Relaxed);
+        });
+        pool.install(|| render_cancellable(&shapes, &frame, &s, &cancel))
+    });
+    match result {
+        Err(e) => assert_eq!(e, RenderError::Cancelled),
+        Ok((film, _)) => assert_eq!(bits(&film), bits(&reference)),
+    }
 }

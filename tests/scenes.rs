@@ -29,7 +29,7 @@ fn every_shipped_scene_loads_evaluates_and_renders() {
         for f in s.frames.first..=s.frames.last {
             let frame = scene.at(f).unwrap_or_else(|e| panic!("{e}"));
             scene
-                .shapes_at(f, &frame.camera, s.height)
+                .shapes_at(f, &frame.camera, s.render.height)
                 .unwrap_or_else(|e| panic!("{e}"));
         }
         let mid = (s.frames.first + s.frames.last) / 2;
@@ -66,9 +66,9 @@ fn the_julia_morph_loops_seamlessly() {
     let a = scene.at(s.frames.first).unwrap();
     let b = scene.at(after).unwrap();
     let sa = scene
-        .shapes_at(s.frames.first, &a.camera, s.height)
+        .shapes_at(s.frames.first, &a.camera, s.render.height)
         .unwrap();
-    let sb = scene.shapes_at(after, &b.camera, s.height).unwrap();
+    let sb = scene.shapes_at(after, &b.camera, s.render.height).unwrap();
     let (ca, cb) = (julia_c(&sa), julia_c(&sb));
     for i in 0..4 {
         assert!((ca[i] - cb[i]).abs() < 1e-6, "{ca:?} vs {cb:?}");
@@ -76,7 +76,7 @@ fn the_julia_morph_loops_seamlessly() {
     // And it does move in between.
     let m = scene.at(s.frames.last / 2).unwrap();
     let sm = scene
-        .shapes_at(s.frames.last / 2, &m.camera, s.height)
+        .shapes_at(s.frames.last / 2, &m.camera, s.render.height)
         .unwrap();
     assert!((julia_c(&sm)[0] - ca[0]).abs() > 0.1);
 }

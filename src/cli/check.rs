@@ -5,12 +5,16 @@
 use std::io::Write;
 use std::path::PathBuf;
 
+use clap::Args;
+
 use super::CliError;
+use crate::pipeline::evaluate_all;
 use crate::scene::Scene;
 
-/// What `inbetween check` does.
-#[derive(Debug, Clone)]
+/// What `inbetween check` does (its flags are its plan).
+#[derive(Debug, Clone, Args)]
 pub struct CheckPlan {
+    /// The scene file (TOML).
     pub scene: PathBuf,
 }
 
@@ -18,11 +22,7 @@ pub struct CheckPlan {
 pub fn check(plan: &CheckPlan, out: &mut dyn Write) -> Result<(), CliError> {
     let scene = Scene::load(&plan.scene)?;
     let s = scene.settings();
-    for frame in s.frames.first..=s.frames.last {
-        let world = scene.at(frame)?;
-        scene.shapes_at(frame, &world.camera, s.height)?;
-        scene.captions_at(frame, &world.camera)?;
-    }
+    evaluate_all(&scene, &s.frames.all(), &scene.render_settings(0))?;
     let (t0, t1) = (scene.time_of(s.frames.first), scene.time_of(s.frames.last));
     writeln!(out, "{}: ok", plan.scene.display())?;
     writeln!(
@@ -38,7 +38,7 @@ pub fn check(plan: &CheckPlan, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(
         out,
         "  render     {}x{}, {} samples per pixel, max depth {}, seed {}",
-        s.width, s.height, s.samples, s.max_depth, s.seed
+        s.render.width, s.render.height, s.render.samples, s.render.max_depth, s.render.seed
     )?;
     writeln!(out, "  output     {}", s.output)?;
     let names: Vec<&str> = scene.object_names().collect();

@@ -511,3 +511,71 @@ fn json_report(plan: &ComparePlan, pairs: &[Pair], outcomes: &[Outcome]) -> Valu
         "images": images,
     })
 }
+
+/// `inbetween compare`'s flags.
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// The golden image, folder or frame pattern.
+    pub golden: PathBuf,
+    /// The new image, folder or frame pattern.
+    pub actual: PathBuf,
+    /// A pixel fails when any channel differs by more than this (0.004: one 8-bit code).
+    #[arg(long, default_value_t = crate::golden::DEFAULT_FAIL)]
+    pub fail: f32,
+    /// The image fails when more than this percentage of its pixels fail.
+    #[arg(long, default_value_t = 0.0)]
+    pub failpercent: f32,
+    /// The image fails when any value differs by more than this (default: infinity).
+    #[arg(long)]
+    pub hardfail: Option<f32>,
+    /// A pixel warns when any channel differs by more than this (default: --fail's value).
+    #[arg(long)]
+    pub warn: Option<f32>,
+    /// The image warns when more than this percentage of its pixels warn.
+    #[arg(long, default_value_t = 0.0)]
+    pub warnpercent: f32,
+    /// Write the difference as a PNG (for folders and patterns: a folder, one image per
+    /// failing or warning frame).
+    #[arg(long, value_name = "FILE")]
+    pub diff: Option<PathBuf>,
+    /// Multiply the difference by this in the --diff image.
+    #[arg(long, default_value_t = 16.0)]
+    pub scale: f32,
+    /// Write the --diff image as a heat map of each pixel's error relative to --fail.
+    #[arg(long)]
+    pub heatmap: bool,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl CompareArgs {
+    /// The plan the flags ask for.
+    ///
+    /// # Errors
+    ///
+    /// [`CliError::Usage`] for thresholds out of range, or `--heatmap` without `--diff`.
+    pub fn plan(self) -> Result<ComparePlan, CliError> {
+        let thresholds = Thresholds {
+            fail: self.fail,
+            fail_percent: self.failpercent,
+            hard_fail: self.hardfail.unwrap_or(f32::INFINITY),
+            warn: self.warn.unwrap_or(self.fail),
+            warn_percent: self.warnpercent,
+        };
+        thresholds.validate().map_err(CliError::Usage)?;
+        if self.heatmap && self.diff.is_none() {
+            return Err(CliError::Usage(
+                "--heatmap needs --diff FILE (where to write it)".into(),
+            ));
+        }
+        Ok(ComparePlan {
+            thresholds,
+            diff: self.diff,
+            scale: self.scale,
+            heatmap: self.heatmap,
+            json: self.json,
+            ..ComparePlan::new(self.golden, self.actual)
+        })
+    }
+}

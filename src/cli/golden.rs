@@ -7,6 +7,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use super::CliError;
+use super::args::{parse_threads, thread_pool};
 use crate::golden::check::{Blessed, FrameResult, bless, check};
 use crate::golden::manifest::{GoldenTest, Manifest};
 use crate::golden::report::write_report;
@@ -34,6 +35,72 @@ pub struct GoldenPlan {
     pub threads: Option<usize>,
 }
 
+/// `inbetween golden`'s subcommands and their flags.
+#[derive(Debug, clap::Subcommand)]
+pub enum GoldenArgs {
+    /// Render every test's frames and compare them with the goldens; write a report (HTML,
+    /// JSON, JUnit XML). Exit 1 when a frame fails.
+    Check {
+        /// Only these tests (default: all).
+        tests: Vec<String>,
+        #[arg(long, default_value = DEFAULT_MANIFEST)]
+        manifest: PathBuf,
+        /// Where the report and the new renders go.
+        #[arg(long, default_value = DEFAULT_REPORT)]
+        report: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_parser = parse_threads)]
+        threads: Option<usize>,
+    },
+    /// Write goldens for the named tests (default: all): only missing or failing frames
+    /// unless --force. Refused when the environment variable CI is set.
+    Bless {
+        tests: Vec<String>,
+        #[arg(long, default_value = DEFAULT_MANIFEST)]
+        manifest: PathBuf,
+        /// Only these frames (N, A-B, A-B:STEP, comma lists) of the tests' frames.
+        #[arg(long)]
+        frames: Option<String>,
+        /// Rewrite goldens that still pass.
+        #[arg(long)]
+        force: bool,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_parser = parse_threads)]
+        threads: Option<usize>,
+    },
+}
+
+impl GoldenArgs {
+    /// The plan the flags ask for.
+    pub fn plan(self) -> GoldenPlan {
+        match self {
+            GoldenArgs::Check {
+                tests,
+                manifest,
+                report,
+                threads,
+            } => GoldenPlan {
+                manifest,
+                tests,
+                action: GoldenAction::Check { report },
+                threads,
+            },
+            GoldenArgs::Bless {
+                tests,
+                manifest,
+                frames,
+                force,
+                threads,
+            } => GoldenPlan {
+                manifest,
+                tests,
+                action: GoldenAction::Bless { frames, force },
+                threads,
+            },
+        }
+    }
+}
+
 fn golden_error(e: GoldenError) -> CliError {
     match e {
         GoldenError::Usage(m) => CliError::Usage(m),
@@ -44,13 +111,7 @@ fn golden_error(e: GoldenError) -> CliError {
 /// Runs the plan, reporting to `out`.
 pub fn golden(plan: &GoldenPlan, out: &mut dyn Write) -> Result<(), CliError> {
     let manifest = Manifest::load(&plan.manifest).map_err(golden_error)?;
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = plan.threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| CliError::Failed(format!("cannot start threads: {e}")))?;
+    let pool = thread_pool(plan.threads)?;
     match &plan.action {
         GoldenAction::Check { report } => {
             let mut lines = Vec::new();

@@ -15,7 +15,7 @@ use crate::interp::rotation_curve::{Orientation, RotationCurve, RotationKey, Rot
 use crate::interp::track::Track;
 
 /// Output format of `interp`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TableFormat {
     Table,
     Csv,
@@ -33,6 +33,79 @@ pub struct InterpPlan {
     /// Number of intervals between the first and last key time (samples = steps + 1).
     pub steps: usize,
     pub format: TableFormat,
+}
+
+/// `inbetween interp`'s flags.
+#[derive(Debug, clap::Args)]
+pub struct InterpArgs {
+    #[arg(long, default_value = "slerp", value_delimiter = ',', help = mode_help())]
+    pub mode: Vec<String>,
+    /// A key: T:axis=X,Y,Z:angle=DEG, T:euler=A,B,C[:order=XYZ] (degrees) or T:quat=W,X,Y,Z.
+    #[arg(long = "key", value_name = "KEY")]
+    pub keys: Vec<String>,
+    /// The Euler sequence of the euler mode (scipy's names: XYZ intrinsic, xyz extrinsic).
+    #[arg(long, default_value = "XYZ")]
+    pub order: String,
+    /// Intervals between the first and last key time (1 to 1000000).
+    #[arg(long, default_value_t = 8)]
+    pub steps: usize,
+    #[arg(long, value_enum, default_value_t = TableFormat::Table)]
+    pub format: TableFormat,
+}
+
+/// `--mode`'s help, listing the modes the interpolation core has.
+fn mode_help() -> String {
+    let names: Vec<&str> = RotationMode::ALL.iter().map(|m| m.name()).collect();
+    format!(
+        "Interpolation modes, comma separated, or \"all\": {}",
+        names.join(", ")
+    )
+}
+
+impl InterpArgs {
+    /// The plan the flags ask for.
+    ///
+    /// # Errors
+    ///
+    /// [`CliError::Usage`] for an unknown mode (the message lists them), a bad key or order,
+    /// or a step count out of range.
+    pub fn plan(self) -> Result<InterpPlan, CliError> {
+        let modes = if self.mode.iter().any(|m| m == "all") {
+            RotationMode::ALL.to_vec()
+        } else {
+            self.mode
+                .iter()
+                .map(|m| {
+                    m.parse::<RotationMode>()
+                        .map_err(|e| CliError::Usage(format!("--mode: {e}")))
+                })
+                .collect::<Result<_, _>>()?
+        };
+        let order: EulerSeq = self
+            .order
+            .parse()
+            .map_err(|e| CliError::Usage(format!("--order: {e}")))?;
+        let keys = if self.keys.is_empty() {
+            lecture_keys()
+        } else {
+            self.keys
+                .iter()
+                .map(|k| parse_key(k))
+                .collect::<Result<_, _>>()?
+        };
+        if self.steps == 0 || self.steps > 1_000_000 {
+            return Err(CliError::Usage(
+                "--steps must be between 1 and 1000000".into(),
+            ));
+        }
+        Ok(InterpPlan {
+            modes,
+            keys,
+            order,
+            steps: self.steps,
+            format: self.format,
+        })
+    }
 }
 
 /// The lecture's example: from the identity to 120° about (1, 1, 1) over 4 seconds (the same

@@ -21,17 +21,22 @@ use crate::output::sequence::parse_frames;
 use crate::scene::Scene;
 use crate::scene::diagnostic::did_you_mean;
 
-/// What `inbetween plot` does.
-#[derive(Debug, Clone)]
+/// What `inbetween plot` does (its flags are its plan).
+#[derive(Debug, Clone, clap::Args)]
 pub struct PlotPlan {
+    /// The scene file (TOML).
     pub scene: PathBuf,
-    /// The objects to plot (at least one).
+    /// An object to plot (repeat for several; at least one).
+    #[arg(long = "object", value_name = "NAME", required = true)]
     pub objects: Vec<String>,
-    /// A `--frames` list (default: the scene's whole range).
+    /// Frames: N, A-B, A-B:STEP, or a comma list (default: the scene's range).
+    #[arg(long)]
     pub frames: Option<String>,
-    /// The file to write: `.svg` or `.png`.
+    /// The file to write: .svg or .png.
+    #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
-    /// The plot's size in pixels ([`crate::output::plot::PLOT_SIZE`] by default).
+    /// The plot's size, WIDTHxHEIGHT pixels (200 to 8192 a side).
+    #[arg(long, value_name = "WIDTHxHEIGHT", default_value = "960x720", value_parser = super::args::parse_size)]
     pub size: (u32, u32),
 }
 

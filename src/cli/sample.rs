@@ -18,20 +18,24 @@ use crate::scene::diagnostic::did_you_mean;
 use crate::scene::{ObjectPose, Scene};
 
 /// The output format of `sample`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SampleFormat {
     Json,
     Csv,
 }
 
-/// What `inbetween sample` does.
-#[derive(Debug, Clone)]
+/// What `inbetween sample` does (its flags are its plan).
+#[derive(Debug, Clone, clap::Args)]
 pub struct SamplePlan {
+    /// The scene file (TOML).
     pub scene: PathBuf,
-    /// A `--frames` list (default: the scene's whole range).
+    /// Frames: N, A-B, A-B:STEP, or a comma list (default: the scene's range).
+    #[arg(long)]
     pub frames: Option<String>,
-    /// Only these objects (default: all, in file order).
+    /// Only this object (repeat for several; default: all, in file order).
+    #[arg(long = "object", value_name = "NAME")]
     pub objects: Vec<String>,
+    #[arg(long, value_enum, default_value_t = SampleFormat::Json)]
     pub format: SampleFormat,
 }
 

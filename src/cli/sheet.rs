@@ -14,14 +14,16 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::CliError;
+use super::args::{Colour, parse_colour};
 use crate::output::image::{read_exr_metadata, read_png_metadata};
 use crate::output::sheet::{
-    SheetError, SheetFrame, SheetOptions, compose, digits_in_name, extension, write_sheet_png,
+    DEFAULT_GAP, SheetError, SheetFrame, SheetOptions, compose, digits_in_name, extension,
+    write_sheet_png,
 };
-use crate::scene::provenance::FRAME_KEY;
+use crate::pipeline::provenance::FRAME_KEY;
 
 /// What each tile's label says.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum LabelSource {
     /// The frame number: the file's `inbetween:frame` metadata, else the digits of its name,
     /// else its name.
@@ -43,6 +45,54 @@ pub struct SheetPlan {
     pub label: LabelSource,
     /// Layout and colours (the title included).
     pub options: SheetOptions,
+}
+
+/// `inbetween sheet`'s flags.
+#[derive(Debug, clap::Args)]
+pub struct SheetArgs {
+    /// The frames (.png or .exr).
+    #[arg(required = true, value_name = "FRAMES")]
+    pub frames: Vec<PathBuf>,
+    /// The PNG to write.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Tiles per row (default: a near-square grid, ceil(sqrt(frames)); at most the frames).
+    #[arg(long)]
+    pub columns: Option<u32>,
+    /// Tile width in pixels; the height keeps the first frame's aspect (default: the
+    /// frame's width, at most 320).
+    #[arg(long, value_name = "PIXELS")]
+    pub width: Option<u32>,
+    /// Each tile's label: the frame number (from the file's metadata, else its name's
+    /// digits), the file name, or none.
+    #[arg(long, value_enum, default_value_t = LabelSource::Frame)]
+    pub label: LabelSource,
+    /// Pixels between tiles and around the grid.
+    #[arg(long, value_name = "PIXELS", default_value_t = DEFAULT_GAP)]
+    pub gap: u32,
+    /// Background colour: #rrggbb (sRGB), a grey level 0-255, or r,g,b (linear)
+    /// (default #202020).
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
+    pub background: Option<Colour>,
+    /// A title above the grid.
+    #[arg(long)]
+    pub title: Option<String>,
+}
+
+impl SheetArgs {
+    /// The plan the flags ask for.
+    pub fn plan(self) -> SheetPlan {
+        let mut plan = SheetPlan::new(self.frames, self.out);
+        plan.label = self.label;
+        plan.options.columns = self.columns;
+        plan.options.tile_width = self.width;
+        plan.options.gap = self.gap;
+        if let Some(b) = self.background {
+            plan.options.background = b.srgb8();
+        }
+        plan.options.title = self.title;
+        plan
+    }
 }
 
 impl SheetPlan {
@@ -138,38 +188,9 @@ pub fn label_for(path: &Path, source: LabelSource) -> Option<String> {
     }
 }
 
-/// Parses a colour: `#rrggbb` or `rrggbb` (hexadecimal sRGB), or a grey level `0`..`255`.
-pub fn parse_color(s: &str) -> Result<[u8; 3], CliError> {
-    let bad = || {
-        CliError::Usage(format!(
-            "--background \"{s}\": expected #rrggbb (hexadecimal sRGB) or a grey level 0 to 255"
-        ))
-    };
-    let t = s.trim();
-    if let Ok(grey) = t.parse::<u8>() {
-        return Ok([grey; 3]);
-    }
-    let hex = t.strip_prefix('#').unwrap_or(t);
-    if hex.len() != 6 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return Err(bad());
-    }
-    let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| bad());
-    Ok([byte(0)?, byte(2)?, byte(4)?])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn colours() {
-        assert_eq!(parse_color("#ff8000").unwrap(), [255, 128, 0]);
-        assert_eq!(parse_color("0a0B0c").unwrap(), [10, 11, 12]);
-        assert_eq!(parse_color("40").unwrap(), [40, 40, 40]);
-        for bad in ["", "#ff80", "red", "#gg0000", "256", "#ff8000ff"] {
-            assert_eq!(parse_color(bad).unwrap_err().exit_code(), 2, "{bad}");
-        }
-    }
 
     #[test]
     fn labels_fall_back_from_metadata_to_digits_to_the_name() {

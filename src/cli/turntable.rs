@@ -12,9 +12,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use super::CliError;
+use super::args::{Colour, parse_colour, parse_size, parse_threads};
 use super::render::{RenderPlan, SceneSource, render};
 use crate::geometry::mesh::Mesh;
-use crate::output::image::{srgb_decode, write_bytes_atomically};
+use crate::output::image::write_bytes_atomically;
 use crate::output::movie::movie_kind;
 use crate::scene::turntable::{ModelBounds, Turntable, turntable_scene};
 
@@ -34,30 +35,84 @@ pub struct TurntablePlan {
     pub progress: bool,
 }
 
-/// Parses a colour: `#rrggbb` (sRGB, as colour pickers give it) or `r,g,b` (linear, 0 to 1
-/// or more).
-pub fn parse_colour(text: &str) -> Result<[f64; 3], String> {
-    let t = text.trim();
-    if let Some(hex) = t.strip_prefix('#') {
-        if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
-            return Err(format!("`{text}` is not a colour: use #rrggbb or r,g,b"));
+/// `inbetween turntable`'s flags.
+#[derive(Debug, clap::Args)]
+pub struct TurntableArgs {
+    /// The model (.obj).
+    pub model: PathBuf,
+    /// Frames in the revolution.
+    #[arg(long, default_value_t = Turntable::default().frames)]
+    pub frames: u64,
+    /// A movie (.mp4 or .gif), a frame pattern with #### or a folder
+    /// (default: out/MODEL_turntable.mp4).
+    #[arg(long)]
+    pub out: Option<String>,
+    /// Frames per second.
+    #[arg(long, default_value_t = Turntable::default().fps)]
+    pub fps: f64,
+    /// The camera's height as an angle above the horizontal, degrees (0 to 89).
+    #[arg(long, value_name = "DEGREES", default_value_t = Turntable::default().elevation_deg)]
+    pub elevation: f64,
+    /// Background: #rrggbb (sRGB), a grey level 0-255, or r,g,b (linear).
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
+    pub background: Option<Colour>,
+    /// The model's colour: #rrggbb (sRGB), a grey level 0-255, or r,g,b (linear albedo).
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
+    pub color: Option<Colour>,
+    /// Shade the facets flat instead of with smoothed normals.
+    #[arg(long)]
+    pub flat: bool,
+    /// Image size WIDTHxHEIGHT (default 1280x720).
+    #[arg(long, value_name = "WIDTHxHEIGHT", value_parser = parse_size)]
+    pub resolution: Option<(u32, u32)>,
+    /// Samples per pixel (default 16: the studio lights are spheres, whose soft shadows
+    /// need them).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = parse_threads)]
+    pub threads: Option<usize>,
+    /// Skip frames whose files exist and decode (resume).
+    #[arg(long)]
+    pub skip_existing: bool,
+    /// Quick look: a quarter of the resolution on each side, one sample per pixel.
+    #[arg(long)]
+    pub preview: bool,
+    /// Print rays per second, time per frame and peak memory.
+    #[arg(long)]
+    pub stats: bool,
+    /// Write the turntable's scene file here instead of rendering (to edit, then render
+    /// with `inbetween render FILE`).
+    #[arg(long, value_name = "FILE.toml")]
+    pub save_scene: Option<PathBuf>,
+}
+
+impl TurntableArgs {
+    /// The plan the flags ask for.
+    pub fn plan(self) -> TurntablePlan {
+        let defaults = Turntable::default();
+        let turntable = Turntable {
+            frames: self.frames,
+            fps: self.fps,
+            elevation_deg: self.elevation,
+            smooth: !self.flat,
+            background: self.background.map_or(defaults.background, Colour::linear),
+            color: self.color.map_or(defaults.color, Colour::linear),
+            resolution: self.resolution.unwrap_or(defaults.resolution),
+            samples: self.samples.unwrap_or(defaults.samples),
+            ..defaults
+        };
+        TurntablePlan {
+            model: self.model,
+            turntable,
+            out: self.out,
+            save_scene: self.save_scene,
+            threads: self.threads,
+            skip_existing: self.skip_existing,
+            preview: self.preview,
+            stats: self.stats,
+            progress: true,
         }
-        let mut c = [0.0; 3];
-        for (i, v) in c.iter_mut().enumerate() {
-            let code = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).map_err(|e| e.to_string())?;
-            *v = f64::from(srgb_decode(f32::from(code) / 255.0));
-        }
-        return Ok(c);
-    }
-    let parts: Vec<&str> = t.split(',').map(str::trim).collect();
-    let values: Option<Vec<f64>> = parts.iter().map(|p| p.parse::<f64>().ok()).collect();
-    match values {
-        Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite() && *x >= 0.0) => {
-            Ok([v[0], v[1], v[2]])
-        }
-        _ => Err(format!(
-            "`{text}` is not a colour: use #rrggbb (sRGB) or r,g,b (linear, each at least 0)"
-        )),
     }
 }
 
@@ -160,7 +215,7 @@ pub fn turntable(
     render_plan.movie = movie;
     render_plan.threads = plan.threads;
     render_plan.skip_existing = plan.skip_existing;
-    render_plan.preview = plan.preview;
+    render_plan.overrides.preview = plan.preview;
     render_plan.stats = plan.stats;
     render_plan.progress = plan.progress;
     render(&render_plan, out, cancel)
@@ -169,20 +224,6 @@ pub fn turntable(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn colours_parse_as_srgb_hex_or_linear_triples() {
-        assert_eq!(parse_colour("#000000").unwrap(), [0.0; 3]);
-        assert_eq!(parse_colour("#ffffff").unwrap(), [1.0; 3]);
-        let mid = parse_colour("#808080").unwrap()[0];
-        assert!((mid - 0.2158605).abs() < 1e-6, "{mid}");
-        assert_eq!(parse_colour(" 0.1, 0.2 ,3").unwrap(), [0.1, 0.2, 3.0]);
-        for bad in [
-            "", "#12345", "#gggggg", "1,2", "1,2,3,4", "1,-2,3", "a,b,c", "nan,0,0",
-        ] {
-            assert!(parse_colour(bad).is_err(), "{bad}");
-        }
-    }
 
     #[test]
     fn movies_are_named_by_extension() {

@@ -12,20 +12,19 @@
 //! default only frames that are missing or fail, all with `force`; never when the environment
 //! variable `CI` is set (a CI job must not rewrite the goldens it checks).
 
-use crate::output::caption::burn_captions;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use super::manifest::{GoldenTest, Manifest};
 use super::{
     Comparison, GoldenError, Image, Verdict, compare_images, diff_image, load_image, write_diff_png,
 };
-use crate::output::image::{PngOptions, read_png_metadata, write_png_with_metadata};
-use crate::render::film::Film;
+use crate::output::image::read_png_metadata;
+use crate::pipeline::provenance::{SCENE_HASH_KEY, SETTINGS_KEY, settings_line};
+use crate::pipeline::{self, FrameError, FrameFiles, Overrides, RenderedFrame, render_frame};
 use crate::render::frame::RenderSettings;
-use crate::render::renderer::render;
 use crate::scene::Scene;
-use crate::scene::provenance::{SCENE_HASH_KEY, SETTINGS_KEY, settings_line};
 
 /// What became of one frame.
 #[derive(Debug, Clone)]
@@ -161,58 +160,48 @@ pub fn select<'m>(
         .collect())
 }
 
-/// Renders frame `frame` of `test`'s scene as the golden test does: the test's size and
-/// samples, the scene's other settings, on the current rayon pool.
+/// The settings frame `frame` of `test` renders with: the scene's, at the test's size and
+/// samples ([`Overrides`], as `render --resolution --samples` would apply them).
+pub fn test_settings(test: &GoldenTest, scene: &Scene) -> Result<RenderSettings, String> {
+    Overrides {
+        resolution: Some((test.width, test.height)),
+        samples: Some(test.samples),
+        ..Overrides::default()
+    }
+    .apply(scene.render_settings(0))
+    .map_err(|e| e.to_string())
+}
+
+/// Renders frame `frame` of `test`'s scene as the golden test does, through the one pipeline
+/// that `render` uses ([`render_frame`]), on the current rayon pool.
 pub fn render_test_frame(
     test: &GoldenTest,
     scene: &Scene,
     frame: u64,
-) -> Result<(Film, RenderSettings), String> {
-    let aspect = test.width as f32 / test.height as f32;
-    let world = scene.at_aspect(frame, aspect).map_err(|e| e.to_string())?;
-    let shapes = scene
-        .shapes_at(frame, &world.camera, test.height)
-        .map_err(|e| e.to_string())?;
-    let settings = RenderSettings {
-        width: test.width,
-        height: test.height,
-        samples: test.samples,
-        ..scene.render_settings(frame)
-    };
-    let (mut film, _) = render(&shapes, &world, &settings).map_err(|e| e.to_string())?;
-    if let Some((x, y)) = film.first_non_finite() {
-        return Err(format!("the render has a non-finite pixel at ({x}, {y})"));
-    }
-    let captions = scene
-        .captions_at(frame, &world.camera)
-        .map_err(|e| e.to_string())?;
-    burn_captions(&mut film, &captions, scene.settings().exposure)
-        .map_err(|e| format!("a caption cannot be drawn: {e}"))?;
-    Ok((film, settings))
+) -> Result<RenderedFrame, String> {
+    let settings = test_settings(test, scene)?;
+    render_frame(
+        scene,
+        &test.scene.display().to_string(),
+        frame,
+        &settings,
+        &AtomicBool::new(false),
+    )
+    .map_err(|e| match e {
+        FrameError::Failed { why, .. } => why,
+        e => e.to_string(),
+    })
 }
 
-/// Writes `film` as the PNG of frame `frame` with its provenance.
-fn write_frame(
-    test: &GoldenTest,
-    scene: &Scene,
-    frame: u64,
-    film: &Film,
-    settings: &RenderSettings,
-    path: &Path,
-) -> Result<(), String> {
-    let meta = scene
-        .frame_metadata(&test.scene.display().to_string(), frame, settings)
-        .map_err(|e| e.to_string())?;
-    let options = PngOptions {
-        exposure: scene.settings().exposure,
-        alpha: scene.settings().transparent_background,
-        ..PngOptions::default()
-    };
+/// Writes `rendered` as the PNG at `path` (as `render` writes it), creating its folder.
+fn write_frame(rendered: &RenderedFrame, path: &Path) -> Result<(), String> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
-    write_png_with_metadata(film, path, &options, &meta).map_err(|e| e.to_string())
+    pipeline::write_frame(rendered, &FrameFiles::png(path))
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 /// Why a golden's recorded provenance differs from what the scene would record now.
@@ -265,14 +254,14 @@ pub fn check(
             };
             match render_test_frame(test, &scene, frame) {
                 Err(e) => result.outcome = FrameOutcome::Error(e),
-                Ok((film, settings)) => {
+                Ok(rendered) => {
                     let new = dir.join(format!("{stem}.new.png"));
-                    match write_frame(test, &scene, frame, &film, &settings, &new) {
+                    match write_frame(&rendered, &new) {
                         Err(e) => result.outcome = FrameOutcome::Error(e),
                         Ok(()) => {
                             result.new = Some(new.clone());
                             if golden.is_file() {
-                                result.stale = staleness(&golden, &scene, &settings);
+                                result.stale = staleness(&golden, &scene, &rendered.settings);
                                 result.outcome =
                                     compare_files(&golden, &new, test, &dir, &stem, &mut result);
                             }
@@ -366,13 +355,11 @@ pub fn bless(
         };
         for frame in wanted {
             let golden = test.golden_path(frame);
-            let (film, settings) =
-                render_test_frame(test, &scene, frame).map_err(GoldenError::Usage)?;
+            let rendered = render_test_frame(test, &scene, frame).map_err(GoldenError::Usage)?;
             if !force && golden.is_file() {
                 // Keep a golden that still passes.
                 let tmp = golden.with_extension("bless-check.png");
-                write_frame(test, &scene, frame, &film, &settings, &tmp)
-                    .map_err(GoldenError::Usage)?;
+                write_frame(&rendered, &tmp).map_err(GoldenError::Usage)?;
                 let passes = match (load_image(&golden), load_image(&tmp)) {
                     (Ok(g), Ok(n)) => {
                         compare_images(&g, &n, &test.thresholds).verdict != Verdict::Failure
@@ -387,8 +374,7 @@ pub fn bless(
                     continue;
                 }
             }
-            write_frame(test, &scene, frame, &film, &settings, &golden)
-                .map_err(GoldenError::Usage)?;
+            write_frame(&rendered, &golden).map_err(GoldenError::Usage)?;
             let b = Blessed::Written(golden);
             progress(test, frame, &b);
             done.push(b);

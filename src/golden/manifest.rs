@@ -26,6 +26,7 @@ use serde::Deserialize;
 
 use super::{GoldenError, Thresholds};
 use crate::output::sequence::{OutputPattern, parse_frames};
+use crate::render::frame::RenderSettings;
 use crate::scene::Scene;
 use crate::scene::diagnostic::{Diagnostic, improve_serde_message};
 
@@ -148,10 +149,17 @@ impl Manifest {
                     MAX_GOLDEN_SIZE[0], MAX_GOLDEN_SIZE[1]
                 )));
             }
-            let samples = s.samples.or(d.samples).unwrap_or(4);
-            if !(1..=crate::render::frame::MAX_SAMPLES).contains(&samples) {
-                return Err(here(format!("samples must be at least 1, found {samples}")));
+            let defaults = RenderSettings::default();
+            let samples = s.samples.or(d.samples).unwrap_or(defaults.samples);
+            // The one validation of render settings (the size is within it already).
+            RenderSettings {
+                width,
+                height,
+                samples,
+                ..defaults
             }
+            .validate()
+            .map_err(|e| here(e.to_string()))?;
             let base = Thresholds::default();
             let thresholds = Thresholds {
                 fail: s.fail.or(d.fail).unwrap_or(base.fail),

@@ -12,9 +12,26 @@
 use glam::Vec4;
 
 use crate::output::image::srgb_decode;
-use crate::output::text::{Align, Font, MAX_TEXT_SIZE, MIN_TEXT_SIZE, TextError, TextStyle};
+use crate::output::text::{
+    Align, Anchor, Font, MAX_TEXT_SIZE, MIN_TEXT_SIZE, TextError, TextStyle,
+};
 use crate::render::film::Film;
-use crate::scene::caption::Caption;
+
+/// A caption of one frame, ready to draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Caption {
+    /// The text with the frame's numbers filled in.
+    pub text: String,
+    /// Where the anchor goes: fractions of the picture's width and height from its top-left
+    /// corner (outside `[0, 1]` is off the picture).
+    pub at: (f32, f32),
+    pub anchor: Anchor,
+    /// Pixels per em as a fraction of the picture's height.
+    pub size: f32,
+    /// sRGB, each 0 to 1.
+    pub color: [f32; 3],
+    pub outline: bool,
+}
 
 /// The outline's opacity.
 const OUTLINE_ALPHA: f32 = 0.8;

@@ -18,6 +18,10 @@ pub const MAX_SAMPLES: u32 = 65_536;
 pub const MAX_DEPTH: u32 = 64;
 /// Largest accepted image side, in pixels.
 pub const MAX_RESOLUTION: u32 = 16_384;
+/// Largest accepted ambient-occlusion rays per shading point.
+pub const MAX_AO_SAMPLES: u32 = 1024;
+/// Ambient-occlusion distances must be below this (world units).
+pub const MAX_AO_DISTANCE: f32 = 1e6;
 
 /// The world at one instant.
 #[derive(Debug, Clone)]
@@ -79,7 +83,11 @@ impl Aovs {
     }
 }
 
-/// How to render a frame.
+/// How to render a frame: the one record of render settings, whatever sets them (a scene's
+/// `[render]` table, a command-line flag, a golden test), with one set of defaults
+/// ([`RenderSettings::default`], which the scene file documents as its own) and one
+/// validation ([`RenderSettings::validate`]) whose errors say which [`SettingsField`] is wrong,
+/// so that each caller can name the place: the file's key or the flag.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RenderSettings {
     pub width: u32,
@@ -99,11 +107,13 @@ pub struct RenderSettings {
 }
 
 impl Default for RenderSettings {
+    /// 640x360, 4 samples per pixel, 5 bounces, seed 0, frame 0, the tent filter, no ambient
+    /// occlusion, no AOVs, an opaque background: the defaults of a scene's `[render]` table.
     fn default() -> Self {
         Self {
-            width: 320,
-            height: 180,
-            samples: 1,
+            width: 640,
+            height: 360,
+            samples: 4,
             max_depth: 5,
             seed: 0,
             frame: 0,
@@ -115,14 +125,28 @@ impl Default for RenderSettings {
     }
 }
 
+/// The settings a [`RenderError`] is about, so that a caller can name where the value came
+/// from (`[render] samples` in a file, `--samples` on the command line).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SettingsField {
+    Resolution,
+    Samples,
+    MaxDepth,
+    Filter,
+    AmbientOcclusion,
+}
+
 /// Why a frame cannot be rendered.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RenderError {
-    #[error("the resolution {width}x{height} is outside 1..={max} per side", max = MAX_RESOLUTION)]
+    #[error(
+        "the resolution {width}x{height} is outside the limits: each side must be 1 to {max} pixels",
+        max = MAX_RESOLUTION
+    )]
     BadResolution { width: u32, height: u32 },
-    #[error("samples per pixel must be in 1..={max}, found {0}", max = MAX_SAMPLES)]
+    #[error("samples per pixel must be 1 to {max}, found {0}", max = MAX_SAMPLES)]
     BadSamples(u32),
-    #[error("max depth must be at most {max}, found {0}", max = MAX_DEPTH)]
+    #[error("max_depth must be at most {max}, found {0}", max = MAX_DEPTH)]
     BadDepth(u32),
     #[error("instance {instance} names shape {shape}, but there are {count} shapes")]
     UnknownShape {
@@ -138,8 +162,12 @@ pub enum RenderError {
     },
     #[error("the pixel filter radius must be positive and finite")]
     BadFilter,
-    #[error("ambient occlusion needs at least one sample and a positive distance")]
-    BadAmbientOcclusion,
+    #[error(
+        "ambient occlusion needs 1 to {max} samples and a positive distance below {dmax}, found {samples} samples and distance {distance}",
+        max = MAX_AO_SAMPLES,
+        dmax = MAX_AO_DISTANCE
+    )]
+    BadAmbientOcclusion { samples: u32, distance: f32 },
     /// The cancel flag of [`render_cancellable`] was set before the last row started: no film.
     ///
     /// [`render_cancellable`]: super::renderer::render_cancellable
@@ -147,7 +175,27 @@ pub enum RenderError {
     Cancelled,
 }
 
+impl RenderError {
+    /// The setting this error is about, when it is about one.
+    pub fn field(&self) -> Option<SettingsField> {
+        match self {
+            RenderError::BadResolution { .. } => Some(SettingsField::Resolution),
+            RenderError::BadSamples(_) => Some(SettingsField::Samples),
+            RenderError::BadDepth(_) => Some(SettingsField::MaxDepth),
+            RenderError::BadFilter => Some(SettingsField::Filter),
+            RenderError::BadAmbientOcclusion { .. } => Some(SettingsField::AmbientOcclusion),
+            RenderError::UnknownShape { .. }
+            | RenderError::UnknownMaterial { .. }
+            | RenderError::Cancelled => None,
+        }
+    }
+}
+
 impl RenderSettings {
+    /// Checks every limit: sides 1 to [`MAX_RESOLUTION`], samples 1 to [`MAX_SAMPLES`], depth
+    /// at most [`MAX_DEPTH`], a positive finite filter radius, ambient occlusion with 1 to
+    /// [`MAX_AO_SAMPLES`] rays and a distance in (0, [`MAX_AO_DISTANCE`]). The first field out of
+    /// its limits is the error.
     pub fn validate(&self) -> Result<(), RenderError> {
         let ok = |v: u32| (1..=MAX_RESOLUTION).contains(&v);
         if !ok(self.width) || !ok(self.height) {
@@ -168,8 +216,13 @@ impl RenderSettings {
             }
         }
         if let Some(ao) = self.ambient_occlusion {
-            if ao.samples == 0 || !(ao.distance > 0.0) {
-                return Err(RenderError::BadAmbientOcclusion);
+            let samples_ok = (1..=MAX_AO_SAMPLES).contains(&ao.samples);
+            let distance_ok = ao.distance > 0.0 && ao.distance < MAX_AO_DISTANCE;
+            if !(samples_ok && distance_ok) {
+                return Err(RenderError::BadAmbientOcclusion {
+                    samples: ao.samples,
+                    distance: ao.distance,
+                });
             }
         }
         Ok(())

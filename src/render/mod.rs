@@ -2,7 +2,6 @@
 //! film (ARCHITECTURE.md, layer 2). It reads a frame and writes a film; it never reads files.
 
 pub mod camera;
-pub mod demo;
 pub mod film;
 pub mod frame;
 pub mod integrator;

@@ -69,7 +69,7 @@ impl Scene {
     /// there (a formula that leaves its domain), a material leaves its range, a light or
     /// camera becomes invalid (an up vector parallel to the view), or a transform is not finite.
     pub fn at(&self, frame: u64) -> Result<Frame, SceneError> {
-        let s = &self.settings;
+        let s = &self.settings.render;
         self.at_aspect(frame, s.width as f32 / s.height as f32)
     }
 
@@ -242,17 +242,9 @@ impl Scene {
 
     /// How frame `frame` is rendered with the scene's own `[render]` settings.
     pub fn render_settings(&self, frame: u64) -> RenderSettings {
-        let s = &self.settings;
         RenderSettings {
-            width: s.width,
-            height: s.height,
-            samples: s.samples,
-            max_depth: s.max_depth,
-            seed: s.seed,
             frame: frame as i64,
-            ambient_occlusion: s.ambient_occlusion,
-            transparent_background: s.transparent_background,
-            ..RenderSettings::default()
+            ..self.settings.render
         }
     }
 

@@ -1,5 +1,6 @@
-//! Captions: text labels of a scene (`[[captions]]`), placed per frame on the picture and burned
-//! into the frames by [`crate::output::caption`].
+//! Captions: text labels of a scene (`[[captions]]`), placed per frame on the picture as
+//! [`Caption`](crate::output::caption::Caption)s (the drawing's plain data, which [`crate::output::caption`] owns and burns into
+//! the frames).
 //!
 //! A caption's text is a [`Template`]: literal text and the frame's numbers in braces
 //! (`{frame}`, `{t}`, `{t:.1}`, `{seconds:.0}` for a `[variables]` entry), checked when the
@@ -12,22 +13,6 @@ use std::fmt::Write;
 
 use crate::output::text::Anchor;
 use crate::scene::value::AnimatedVec3;
-
-/// A caption of one frame, ready to draw.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Caption {
-    /// The text with the frame's numbers filled in.
-    pub text: String,
-    /// Where the anchor goes: fractions of the picture's width and height from its top-left
-    /// corner (outside `[0, 1]` is off the picture).
-    pub at: (f32, f32),
-    pub anchor: Anchor,
-    /// Pixels per em as a fraction of the picture's height.
-    pub size: f32,
-    /// sRGB, each 0 to 1.
-    pub color: [f32; 3],
-    pub outline: bool,
-}
 
 /// The largest caption size, as a fraction of the picture's height.
 pub const MAX_CAPTION_SIZE: f64 = 0.5;

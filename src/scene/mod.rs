@@ -42,7 +42,6 @@ pub mod caption;
 pub mod diagnostic;
 pub mod file;
 pub mod load;
-pub mod provenance;
 pub mod turntable;
 pub mod value;
 
@@ -55,7 +54,7 @@ pub use diagnostic::{Diagnostic, FieldPath};
 
 use crate::geometry::shape::Shape;
 use crate::output::sequence::FrameRange;
-use crate::render::frame::AmbientOcclusion;
+use crate::render::frame::RenderSettings;
 use crate::render::material::PatternSpace;
 use value::{AnimatedRotation, AnimatedScalar, AnimatedVec3, Variables};
 
@@ -98,21 +97,18 @@ impl SceneError {
     }
 }
 
-/// The render settings of a scene (`[render]`), validated.
+/// A scene's `[render]` table, validated: how its frames are rendered ([`RenderSettings`], the
+/// one settings record, with `frame` 0) and the sequence around them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneSettings {
-    pub width: u32,
-    pub height: u32,
+    /// Size, samples, depth, seed, ambient occlusion, transparency; `frame` is 0 (each frame's
+    /// own comes from [`Scene::render_settings`]).
+    pub render: RenderSettings,
     pub fps: f64,
     pub frames: FrameRange,
-    pub samples: u32,
-    pub max_depth: u32,
-    pub seed: u64,
     /// The output pattern (`####` for the frame number).
     pub output: String,
     pub exposure: f32,
-    pub ambient_occlusion: Option<AmbientOcclusion>,
-    pub transparent_background: bool,
 }
 
 /// A scene, validated and compiled: immutable; [`Scene::at`] gives the world at any frame.

@@ -103,7 +103,10 @@ translate = "[0, abs(sin(6*t + 0.3)) * exp(-0.4*t), 0]"
 "#;
     let scene = Scene::from_text(text, Path::new("design.toml")).unwrap();
     let s = scene.settings();
-    assert_eq!((s.width, s.height, s.fps, s.samples), (1280, 720, 24.0, 4));
+    assert_eq!(
+        (s.render.width, s.render.height, s.fps, s.render.samples),
+        (1280, 720, 24.0, 4)
+    );
     assert_eq!((s.frames.first, s.frames.last), (0, 95));
     assert_eq!(scene.object_count(), 3);
     let frame = scene.at(48).unwrap();
@@ -256,6 +259,18 @@ fn limits_of_the_render_table_are_errors() {
         ("frames = [5, 2]", "reversed"),
         ("output = \"out/frame.png\"", "#"),
         ("exposure = 1000.0", "exposure"),
+        (
+            "ambient_occlusion = { samples = 0, distance = 1.0 }",
+            "ambient occlusion",
+        ),
+        (
+            "ambient_occlusion = { samples = 1025, distance = 1.0 }",
+            "1 to 1024",
+        ),
+        (
+            "ambient_occlusion = { samples = 8, distance = 1e7 }",
+            "ambient occlusion",
+        ),
     ] {
         let text = format!("[render]\n{render}\n[camera]\nposition = [0, 0, 5]\n");
         match Scene::from_text(&text, Path::new("r.toml")) {

@@ -3,9 +3,10 @@
 use glam::Vec3A;
 
 use super::{Instant, Scene};
+use crate::output::caption::Caption;
 use crate::render::camera::Camera;
 use crate::scene::SceneError;
-use crate::scene::caption::{Caption, CaptionPlace};
+use crate::scene::caption::CaptionPlace;
 use crate::scene::diagnostic::FieldPath;
 
 impl Scene {

@@ -43,7 +43,7 @@ use crate::geometry::shape::Shape;
 use crate::geometry::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Sphere, Torus};
 use crate::output::image::MAX_EXPOSURE;
 use crate::output::sequence::{FrameRange, OutputPattern};
-use crate::render::frame::{AmbientOcclusion, MAX_DEPTH, MAX_RESOLUTION, MAX_SAMPLES};
+use crate::render::frame::{AmbientOcclusion, RenderSettings, SettingsField};
 use crate::render::material::{Material, PatternSpace};
 
 impl Scene {
@@ -390,16 +390,40 @@ impl Loader<'_> {
     }
 
     fn settings(&self, r: &RenderFile, p: &FieldPath) -> Result<SceneSettings> {
-        let [width, height] = r.resolution.unwrap_or([640, 360]);
-        let side = 1..=MAX_RESOLUTION;
-        if !side.contains(&width) || !side.contains(&height) {
-            return Err(self.error(
-                &key(p, "resolution"),
-                format!(
-                    "the resolution {width}x{height} is outside the limits: each side must be 1 to {MAX_RESOLUTION} pixels"
-                ),
-            ));
-        }
+        let defaults = RenderSettings::default();
+        let [width, height] = r.resolution.unwrap_or([defaults.width, defaults.height]);
+        let render = RenderSettings {
+            width,
+            height,
+            samples: r.samples.unwrap_or(defaults.samples),
+            max_depth: r.max_depth.unwrap_or(defaults.max_depth),
+            seed: r.seed.unwrap_or(defaults.seed),
+            ambient_occlusion: r.ambient_occlusion.map(|ao| AmbientOcclusion {
+                samples: ao.samples,
+                distance: ao.distance as f32,
+            }),
+            transparent_background: r
+                .transparent_background
+                .unwrap_or(defaults.transparent_background),
+            ..defaults
+        };
+        // One validation for every source of settings; here its errors point at the key.
+        render.validate().map_err(|e| {
+            let name = match e.field() {
+                Some(SettingsField::Resolution) => "resolution",
+                Some(SettingsField::Samples) => "samples",
+                Some(SettingsField::MaxDepth) => "max_depth",
+                Some(SettingsField::AmbientOcclusion) => "ambient_occlusion",
+                // Not settable in a file.
+                Some(SettingsField::Filter) | None => "",
+            };
+            let at = if name.is_empty() {
+                p.clone()
+            } else {
+                key(p, name)
+            };
+            self.error(&at, e.to_string())
+        })?;
         let fps = r.fps.unwrap_or(24.0);
         if !(fps > 0.0 && fps <= MAX_FPS) {
             return Err(self.error(
@@ -422,20 +446,6 @@ impl Loader<'_> {
                 ),
             ));
         }
-        let samples = r.samples.unwrap_or(4);
-        if !(1..=MAX_SAMPLES).contains(&samples) {
-            return Err(self.error(
-                &key(p, "samples"),
-                format!("samples per pixel must be 1 to {MAX_SAMPLES}, found {samples}"),
-            ));
-        }
-        let max_depth = r.max_depth.unwrap_or(5);
-        if max_depth > MAX_DEPTH {
-            return Err(self.error(
-                &key(p, "max_depth"),
-                format!("max_depth must be at most {MAX_DEPTH}, found {max_depth}"),
-            ));
-        }
         let output = match &r.output {
             Some(o) => o.clone(),
             None => {
@@ -454,37 +464,12 @@ impl Loader<'_> {
                 format!("exposure must be within ±{MAX_EXPOSURE} stops, found {exposure}"),
             ));
         }
-        let ambient_occlusion = match r.ambient_occlusion {
-            Some(ao) => {
-                if ao.samples == 0 || ao.samples > 1024 || !(ao.distance > 0.0 && ao.distance < 1e6)
-                {
-                    return Err(self.error(
-                        &key(p, "ambient_occlusion"),
-                        format!(
-                            "ambient occlusion needs 1 to 1024 samples and a positive, finite distance, found {} samples and distance {}",
-                            ao.samples, ao.distance
-                        ),
-                    ));
-                }
-                Some(AmbientOcclusion {
-                    samples: ao.samples,
-                    distance: ao.distance as f32,
-                })
-            }
-            None => None,
-        };
         Ok(SceneSettings {
-            width,
-            height,
+            render,
             fps,
             frames,
-            samples,
-            max_depth,
-            seed: r.seed.unwrap_or(0),
             output,
             exposure: exposure as f32,
-            ambient_occlusion,
-            transparent_background: r.transparent_background.unwrap_or(false),
         })
     }
 

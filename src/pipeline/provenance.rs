@@ -3,9 +3,9 @@
 //! and its time, and the settings that change pixels. The golden checker reads the hash back to
 //! warn when a scene changed since its golden was blessed.
 
-use super::Scene;
 use crate::output::image::{Metadata, MetadataError};
 use crate::render::frame::RenderSettings;
+use crate::scene::Scene;
 
 /// The metadata key of the scene file's hash ([`Scene::hash_hex`]).
 pub const SCENE_HASH_KEY: &str = "inbetween:scene_hash";
@@ -30,30 +30,29 @@ pub fn settings_line(settings: &RenderSettings, exposure: f32) -> String {
     )
 }
 
-impl Scene {
-    /// The metadata of frame `frame` rendered with `settings`: `Software`, `inbetween:version`,
-    /// `inbetween:scene` (`scene_name`, as the user named the file), `inbetween:scene_hash`,
-    /// `inbetween:frame`, `inbetween:time` (seconds, full precision) and `inbetween:settings`.
-    pub fn frame_metadata(
-        &self,
-        scene_name: &str,
-        frame: u64,
-        settings: &RenderSettings,
-    ) -> Result<Metadata, MetadataError> {
-        let version = env!("CARGO_PKG_VERSION");
-        let mut meta = Metadata::new();
-        meta.insert("Software", format!("inbetween {version}"))?;
-        meta.insert(VERSION_KEY, version)?;
-        meta.insert("inbetween:scene", scene_name)?;
-        meta.insert(SCENE_HASH_KEY, self.hash_hex())?;
-        meta.insert(FRAME_KEY, frame.to_string())?;
-        meta.insert("inbetween:time", format!("{:?}", self.time_of(frame)))?;
-        meta.insert(
-            SETTINGS_KEY,
-            settings_line(settings, self.settings.exposure),
-        )?;
-        Ok(meta)
-    }
+/// The metadata of frame `frame` of `scene` rendered with `settings`: `Software`,
+/// `inbetween:version`, `inbetween:scene` (`scene_name`, as the user named the file),
+/// `inbetween:scene_hash`, `inbetween:frame`, `inbetween:time` (seconds, full precision) and
+/// `inbetween:settings`.
+pub fn frame_metadata(
+    scene: &Scene,
+    scene_name: &str,
+    frame: u64,
+    settings: &RenderSettings,
+) -> Result<Metadata, MetadataError> {
+    let version = env!("CARGO_PKG_VERSION");
+    let mut meta = Metadata::new();
+    meta.insert("Software", format!("inbetween {version}"))?;
+    meta.insert(VERSION_KEY, version)?;
+    meta.insert("inbetween:scene", scene_name)?;
+    meta.insert(SCENE_HASH_KEY, scene.hash_hex())?;
+    meta.insert(FRAME_KEY, frame.to_string())?;
+    meta.insert("inbetween:time", format!("{:?}", scene.time_of(frame)))?;
+    meta.insert(
+        SETTINGS_KEY,
+        settings_line(settings, scene.settings().exposure),
+    )?;
+    Ok(meta)
 }
 
 #[cfg(test)]
@@ -67,7 +66,7 @@ mod tests {
         let text = "[render]\nfps = 10\nframes = [0, 9]\n[camera]\nposition = [0, 0, 5]\n";
         let scene = Scene::from_text(text, Path::new("m.toml")).unwrap();
         let settings = scene.render_settings(7);
-        let meta = scene.frame_metadata("m.toml", 7, &settings).unwrap();
+        let meta = frame_metadata(&scene, "m.toml", 7, &settings).unwrap();
         assert_eq!(meta.get(FRAME_KEY), Some("7"));
         assert_eq!(meta.get("inbetween:time"), Some("0.7"));
         assert_eq!(meta.get(SCENE_HASH_KEY), Some(scene.hash_hex().as_str()));
