@@ -10,6 +10,23 @@ use crate::output::image::srgb_decode;
 use crate::pipeline::Formats;
 use crate::render::frame::Aovs;
 
+/// The flags of every command that renders a sequence (`render`, `turntable`).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct SequenceFlags {
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = parse_threads)]
+    pub threads: Option<usize>,
+    /// Skip frames whose files exist and decode (resume a render).
+    #[arg(long)]
+    pub skip_existing: bool,
+    /// Quick look: a quarter of the resolution on each side, one sample per pixel.
+    #[arg(long)]
+    pub preview: bool,
+    /// Print rays per second, time per frame and peak memory.
+    #[arg(long)]
+    pub stats: bool,
+}
+
 /// Parses `WIDTHxHEIGHT` (the limits are the settings' own, checked where they are applied).
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("bad size \"{s}\": expected WIDTHxHEIGHT, e.g. 1280x720");

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use super::CliError;
-use super::args::{Colour, parse_colour, parse_size, parse_threads};
+use super::args::{Colour, SequenceFlags, parse_colour, parse_size};
 use super::render::{RenderPlan, SceneSource, render};
 use crate::geometry::mesh::Mesh;
 use crate::output::image::write_bytes_atomically;
@@ -69,18 +69,8 @@ pub struct TurntableArgs {
     /// need them).
     #[arg(long)]
     pub samples: Option<u32>,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_parser = parse_threads)]
-    pub threads: Option<usize>,
-    /// Skip frames whose files exist and decode (resume).
-    #[arg(long)]
-    pub skip_existing: bool,
-    /// Quick look: a quarter of the resolution on each side, one sample per pixel.
-    #[arg(long)]
-    pub preview: bool,
-    /// Print rays per second, time per frame and peak memory.
-    #[arg(long)]
-    pub stats: bool,
+    #[command(flatten)]
+    pub run: SequenceFlags,
     /// Write the turntable's scene file here instead of rendering (to edit, then render
     /// with `inbetween render FILE`).
     #[arg(long, value_name = "FILE.toml")]
@@ -107,10 +97,10 @@ impl TurntableArgs {
             turntable,
             out: self.out,
             save_scene: self.save_scene,
-            threads: self.threads,
-            skip_existing: self.skip_existing,
-            preview: self.preview,
-            stats: self.stats,
+            threads: self.run.threads,
+            skip_existing: self.run.skip_existing,
+            preview: self.run.preview,
+            stats: self.run.stats,
             progress: true,
         }
     }

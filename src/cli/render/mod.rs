@@ -45,7 +45,7 @@ use clap::Args;
 
 use super::CliError;
 use super::args::{
-    Aov, FileFormat, aovs, formats, parse_aov, parse_format, parse_size, parse_threads, thread_pool,
+    Aov, FileFormat, SequenceFlags, aovs, formats, parse_aov, parse_format, parse_size, thread_pool,
 };
 use crate::output::memory::peak_memory_bytes;
 use crate::output::sequence::Shard;
@@ -74,9 +74,6 @@ pub struct RenderArgs {
     /// Samples per pixel (default: the scene's).
     #[arg(long)]
     pub samples: Option<u32>,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_parser = parse_threads)]
-    pub threads: Option<usize>,
     /// File formats, comma separated: png, exr (default: the output pattern's extension).
     #[arg(long, value_delimiter = ',', value_parser = parse_format)]
     pub format: Vec<FileFormat>,
@@ -84,15 +81,8 @@ pub struct RenderArgs {
     /// as layers and beside each PNG as pictures (frame_0001.normal.png).
     #[arg(long, value_delimiter = ',', value_parser = parse_aov)]
     pub aov: Vec<Aov>,
-    /// Skip frames whose files exist and decode (resume a render).
-    #[arg(long)]
-    pub skip_existing: bool,
-    /// Quick look: a quarter of the resolution on each side, one sample per pixel.
-    #[arg(long)]
-    pub preview: bool,
-    /// Print rays per second, time per frame and peak memory.
-    #[arg(long)]
-    pub stats: bool,
+    #[command(flatten)]
+    pub run: SequenceFlags,
     /// After the last frame, assemble the PNG frames into a movie: FILE.mp4 (H.264, yuv420p,
     /// for browsers and slides; odd sizes padded to even) or FILE.gif (looping).
     #[arg(long, value_name = "FILE")]
@@ -120,13 +110,13 @@ impl RenderArgs {
             overrides: Overrides {
                 resolution: self.resolution,
                 samples: self.samples,
-                preview: self.preview,
+                preview: self.run.preview,
                 aovs: aovs(&self.aov),
             },
-            threads: self.threads,
+            threads: self.run.threads,
             formats: formats(&self.format),
-            skip_existing: self.skip_existing,
-            stats: self.stats,
+            skip_existing: self.run.skip_existing,
+            stats: self.run.stats,
             progress: true,
             movie: self.movie,
             sheet: self.sheet,
