@@ -1,4 +1,4 @@
-//! `render` run as a user runs it (DESIGN §5, §6): which frame files it writes for each
+//! `render` run as a user runs it (ARCHITECTURE.md: Contracts, the command line; Contracts, files and failures): which frame files it writes for each
 //! `--frames`, `--out` and `--format`, the provenance in their metadata, shards and thread
 //! counts that give the same bytes, resuming after `kill -9` and stopping on Ctrl-C,
 //! `--preview`, the built-in scene, and `check`'s summary. Every test works in a fresh folder

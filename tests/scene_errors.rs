@@ -124,7 +124,7 @@ fn exit_within(cwd: &Path, args: &str, secs: u64) -> Option<i32> {
     None
 }
 
-/// A scene's frame range of 2^64 frames is bad input (exit 2, DESIGN §6: limits are explicit),
+/// A scene's frame range of 2^64 frames is bad input (exit 2: limits are explicit, ARCHITECTURE.md, Contracts, files and failures),
 /// not a panic or a job that never ends.
 #[test]
 fn a_huge_frame_range_is_bad_input() {

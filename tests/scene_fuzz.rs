@@ -1,4 +1,4 @@
-//! The scene loader never panics, whatever the text (DESIGN §6): property tests feed
+//! The scene loader never panics, whatever the text (ARCHITECTURE.md: Contracts, files and failures): property tests feed
 //! `Scene::from_text` arbitrary strings, TOML-like noise, and valid scenes (the shipped lecture
 //! scene and a few hand-written ones that use every part of the format) mutated by deleting a
 //! byte range, duplicating or swapping lines, replacing a number (by a random one, `nan`,

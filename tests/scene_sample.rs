@@ -1,4 +1,4 @@
-//! `sample` (DESIGN §5): its JSON and CSV schema, and its numbers against the interpolation
+//! `sample` (ARCHITECTURE.md: Contracts, the command line): its JSON and CSV schema, and its numbers against the interpolation
 //! core's own curves (slerp, squad, spline, catmull-rom, a formula, and Euler angles in all 24
 //! sequences).
 

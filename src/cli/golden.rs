@@ -1,4 +1,4 @@
-//! `inbetween golden check|bless`: the golden-image tests of a manifest (DESIGN §7), for the
+//! `inbetween golden check|bless`: the golden-image tests of a manifest (ARCHITECTURE.md: Contracts, golden checks), for the
 //! project's own suite and for its users' CI. `check` renders and compares every test's frames
 //! and writes the report (HTML, JSON, JUnit XML); `bless` writes goldens, refusing when `CI` is
 //! set.

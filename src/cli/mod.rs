@@ -36,7 +36,7 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// The commands (DESIGN §5).
+/// The commands (ARCHITECTURE.md: Contracts, the command line).
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Render a scene's frames to its output pattern (#### is the frame number).
@@ -145,7 +145,7 @@ pub enum CliError {
 }
 
 impl CliError {
-    /// The process exit code (DESIGN §5): 2 for bad usage or a bad scene, 1 for a failed job,
+    /// The process exit code (ARCHITECTURE.md: Contracts, the command line): 2 for bad usage or a bad scene, 1 for a failed job,
     /// 130 when interrupted.
     pub fn exit_code(&self) -> i32 {
         match self {

@@ -1,5 +1,5 @@
 //! `inbetween sample`: the interpolation core's answer per frame and object, without rendering,
-//! in the JSON or CSV schema of DESIGN.md §5. Also how users debug a scene.
+//! in the JSON or CSV schema of ARCHITECTURE.md (Contracts, the command line). Also how users debug a scene.
 //!
 //! JSON: one array of `{"frame": 0, "t": 0.0, "object": "name", "position": [x, y, z],
 //! "quat_wxyz": [w, x, y, z] or null, "matrix": [[..], [..], [..]]}` (rows of the upper 3x3 of
@@ -85,7 +85,7 @@ pub fn sample(plan: &SamplePlan, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The CSV columns, DESIGN §5.
+/// The CSV columns, ARCHITECTURE.md (Contracts, the command line).
 pub const CSV_HEADER: &str =
     "frame,t,object,px,py,pz,qw,qx,qy,qz,m00,m01,m02,m10,m11,m12,m20,m21,m22";
 

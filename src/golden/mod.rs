@@ -1,4 +1,4 @@
-//! Golden images: comparing what a render wrote with what it should have written (DESIGN §7).
+//! Golden images: comparing what a render wrote with what it should have written (ARCHITECTURE.md: Contracts, golden checks).
 //!
 //! Layer 4: this module reads files through [`crate::output`] and builds films of
 //! [`crate::render`]; nothing imports it but the CLI.

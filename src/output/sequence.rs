@@ -1,6 +1,6 @@
 //! Frame sequences: which frames to render (`--frames`), which of them this worker renders
 //! (`--shard I/N`), what time each frame is at, and what each frame's file is called (the output
-//! pattern, `####` for the zero-padded frame number). DESIGN §3 and §5.
+//! pattern, `####` for the zero-padded frame number). ARCHITECTURE.md (Conventions; Contracts, the command line).
 //!
 //! Frame `f` is at `t = f / fps`, whatever subset is rendered. Shards are contiguous blocks,
 //! 0-based, as a Slurm job array or a Kubernetes Indexed Job hands out indices; the union of

@@ -2,7 +2,7 @@
 //!
 //! A [`Film`] is a `width × height` grid of linear RGBA pixels in `f32` ([`Vec4`]), stored row
 //! by row, top row first (pixel `(x, y)` is at index `y * width + x`; `y = 0` is the top of the
-//! image, as in PNG and EXR). The colour is scene-linear RGB (DESIGN §3): no transfer curve, no
+//! image, as in PNG and EXR). The colour is scene-linear RGB (ARCHITECTURE.md: Conventions): no transfer curve, no
 //! exposure, no clamping; sRGB encoding happens only in the PNG writer. Alpha is coverage, and
 //! the colour is **premultiplied** by it (associated alpha, the EXR convention): averaging
 //! samples that either hit (colour, 1) or miss (0, 0) gives exactly that, and a pixel half
@@ -15,11 +15,11 @@
 //!
 //! A new film is transparent black (all zeros), its layers all zeros. The renderer fills rows in
 //! parallel with [`Film::par_rows_mut`] (rayon) or, when it writes AOVs too,
-//! [`Film::rows_with_layers_mut`]. Non-finite values are a renderer bug (DESIGN §6): the film
+//! [`Film::rows_with_layers_mut`]. Non-finite values are a renderer bug (ARCHITECTURE.md: Contracts, files and failures): the film
 //! stores whatever it is given, and [`Film::first_non_finite`] / [`Layer::first_non_finite`] find
 //! them so that the writers can refuse them.
 //!
-//! Limits (DESIGN §6): each side at most [`MAX_DIMENSION`] pixels, at most [`MAX_LAYERS`] layers
+//! Limits (ARCHITECTURE.md: Contracts, files and failures): each side at most [`MAX_DIMENSION`] pixels, at most [`MAX_LAYERS`] layers
 //! of at most [`MAX_LAYER_CHANNELS`] channels each, names as [`Film::try_add_layer`] describes.
 
 use glam::Vec4;

@@ -1,4 +1,4 @@
-//! A frame: the world at one instant, as plain data (DESIGN §1). Instances (a shape id, a
+//! A frame: the world at one instant, as plain data (ARCHITECTURE.md: One way through). Instances (a shape id, a
 //! material id and a `world_from_object` transform), materials, lights, a camera and the sky.
 //! Nothing here knows about keyframes: the scene layer samples its tracks into a `Frame`.
 //! Shapes are not part of the frame: they are built once per sequence (a mesh's BVH is reused

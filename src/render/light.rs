@@ -1,4 +1,4 @@
-//! Lights and how a surface point sees them (DESIGN §3 radiometry): a point light of intensity
+//! Lights and how a surface point sees them (radiometry: ARCHITECTURE.md, Conventions): a point light of intensity
 //! `I` gives irradiance `I cos θ / r²`, a directional light `E cos θ`, and a spherical area light
 //! of radius `R` and intensity `I` (radiance `I / (π R²)`, so that from afar it is the point light
 //! of the same intensity) casts soft shadows, sampled by uniform cone sampling of its visible cap.

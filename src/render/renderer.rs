@@ -1,7 +1,7 @@
 //! The render loop: builds the frame's acceleration structure, traces every pixel's samples in
 //! parallel (rayon over rows) and fills a [`Film`]. Deterministic: a pixel's value depends only
 //! on the scene, the frame number and the settings, never on the thread count or the order in
-//! which rows are done (DESIGN §8); no reduction crosses pixels.
+//! which rows are done (ARCHITECTURE.md: Contracts, determinism); no reduction crosses pixels.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};

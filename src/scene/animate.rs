@@ -1,4 +1,4 @@
-//! `Scene::at(frame)`: the world at one frame, as plain data (DESIGN.md §1). A pure function of
+//! `Scene::at(frame)`: the world at one frame, as plain data (ARCHITECTURE.md: One way through). A pure function of
 //! the frame number: it samples every animated value at `t = frame / fps`, resolves the aim
 //! constraints and composes the hierarchy — `world = parent's world × translate × rotate ×
 //! scale` — in f64, converting to the renderer's f32 only at the end. [`Scene::poses`] gives the

@@ -1,4 +1,4 @@
-//! The scene file as serde reads it (DESIGN.md §4): the whole TOML document, table by table,
+//! The scene file as serde reads it (ARCHITECTURE.md: Contracts, the scene file): the whole TOML document, table by table,
 //! with values kept as written (degrees, names as strings, animated values in their file
 //! forms from [`super::value`]). Every table denies unknown keys, so that a misspelt key is an
 //! error with a "did you mean" rather than a silently ignored setting. Meaning is checked and
@@ -263,7 +263,7 @@ pub struct ObjectFile {
     pub visible: Option<bool>,
 }
 
-/// A shape in object space (DESIGN.md §4).
+/// A shape in object space (ARCHITECTURE.md: Contracts, the scene file).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeFile {
@@ -297,7 +297,7 @@ pub enum ShapeFile {
         path: String,
         smooth: Option<bool>,
     },
-    /// The quaternion Julia set `z <- z^2 + c`, sliced to 3D (DESIGN.md §4).
+    /// The quaternion Julia set `z <- z^2 + c`, sliced to 3D (ARCHITECTURE.md: Contracts, the scene file).
     Julia(Box<JuliaFile>),
 }
 

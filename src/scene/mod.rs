@@ -2,7 +2,7 @@
 //! materials and how each of them moves), turned into a plain
 //! [`Frame`](crate::render::frame::Frame) per instant through the interpolation core. Every
 //! value that can move is an *animated value*: a constant, a keyframe track, or a formula of `t`
-//! (DESIGN.md §4).
+//! (ARCHITECTURE.md: Contracts, the scene file).
 //!
 //! - [`mod@file`]: the TOML schema as serde reads it; [`value`]: the animated values' file forms and
 //!   their compiled samplers.

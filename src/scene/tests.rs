@@ -287,7 +287,7 @@ fn limits_of_the_render_table_are_errors() {
 fn matrix_keys_need_not_be_rotations_in_a_matrix_lerp_track() {
     let body = "[[objects]]\nname = \"a\"\nshape = { box = { half_size = [1, 1, 1] } }\nrotate = { interpolate = \"matrix-lerp\", keys = [ { t = 0, matrix = [[1, 0, 0], [0, 1, 0], [0, 0, 1]] }, { t = 1, matrix = [[1, 0, 0], [0, 0, -1], [0, 1, 0]] } ] }\n";
     let scene = load(body).unwrap();
-    // At the keys a rotation (with its quaternion), between them not (DESIGN §5: null).
+    // At the keys a rotation (with its quaternion), between them not (`null`: ARCHITECTURE.md, Contracts, the command line).
     assert!(scene.poses(0).unwrap()[0].rotation.is_some());
     let mid = &scene.poses(5).unwrap()[0];
     assert!(mid.rotation.is_none());

@@ -1,4 +1,4 @@
-//! `inbetween render`: renders a scene's frames to its output pattern (DESIGN.md §5, §6).
+//! `inbetween render`: renders a scene's frames to its output pattern (ARCHITECTURE.md: Contracts, the command line; Contracts, files and failures).
 //!
 //! The frame list is the scene's range, narrowed by `--frames` and then by `--shard I/N`
 //! (contiguous blocks, so that a Slurm array or a Kubernetes Indexed Job passes its index).

@@ -1,6 +1,6 @@
 //! Image files: films to PNG (8- or 16-bit sRGB) and EXR (linear half or float), and back.
 //!
-//! **Radiometry** (DESIGN §3). A [`Film`] holds scene-linear, premultiplied RGBA. The PNG writer
+//! **Radiometry** (ARCHITECTURE.md: Conventions). A [`Film`] holds scene-linear, premultiplied RGBA. The PNG writer
 //! is the one place where that becomes display values: multiply by `2^exposure`, clamp to
 //! [0, 1], apply the sRGB transfer function ([`srgb_encode`], the exact piecewise curve of IEC
 //! 61966-2-1, not a 2.2 gamma), round to the nearest 8- or 16-bit code. Alpha is written
@@ -8,7 +8,7 @@
 //! without it the colour is the film's, i.e. composited over black. The EXR writer stores the
 //! linear values untouched (EXR is premultiplied by definition), in half or float.
 //!
-//! **Atomic writes** (DESIGN §6). A writer encodes the whole file in memory, writes it to a
+//! **Atomic writes** (ARCHITECTURE.md: Contracts, files and failures). A writer encodes the whole file in memory, writes it to a
 //! temporary file in the destination folder (`.<file name>.tmp-<pid>-<counter>`), flushes and
 //! syncs it, and renames it over the destination. A killed render therefore never leaves a
 //! truncated frame under the final name; on any error the temporary file is removed and an
@@ -16,10 +16,10 @@
 //! writers never create folders (the caller, which knows the output pattern, does), and a
 //! missing one is [`ImageError::MissingFolder`].
 //!
-//! **Refusals.** A non-finite pixel is a renderer bug (DESIGN §6): both writers refuse a film
+//! **Refusals.** A non-finite pixel is a renderer bug (ARCHITECTURE.md: Contracts, files and failures): both writers refuse a film
 //! with one, naming the first pixel ([`ImageError::NonFinitePixel`]); the EXR writer checks the
 //! AOV layers it writes too ([`ImageError::NonFiniteLayer`]), so a miss's depth must be written
-//! as a finite value. The golden checker fails any frame with a NaN or infinity (DESIGN §7).
+//! as a finite value. The golden checker fails any frame with a NaN or infinity (ARCHITECTURE.md: Contracts, golden checks).
 //!
 //! **Readers** ([`read_png`], [`read_exr`]) exist for tests and the golden checker. They return
 //! a film in the same convention (linear, premultiplied), take values as they are in the file
