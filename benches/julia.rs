@@ -9,8 +9,9 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Quat, Vec3, Vec3A};
 
+use inbetween::geometry::intersect::{Cost, Intersect};
 use inbetween::geometry::julia::{Julia, JuliaParams, JuliaSlice, central_difference_normal};
-use inbetween::geometry::shape::{Cost, Intersect, Ray};
+use inbetween::geometry::ray::Ray;
 
 const W: u32 = 320;
 const H: u32 = 240;

@@ -14,7 +14,9 @@ use obvhs::cwbvh::{CwBvh, builder::build_cwbvh};
 use obvhs::ray::Ray as BvhRay;
 
 use super::instance::Instance;
-use super::shape::{Aabb, Cost, Intersect, Ray, Shape};
+use super::intersect::{Aabb, Cost, Intersect};
+use super::ray::Ray;
+use super::shape::Shape;
 
 /// Below this many bounded instances the tree is skipped and they are tested one by one.
 const MIN_TREE_INSTANCES: usize = 2;

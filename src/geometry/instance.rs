@@ -9,7 +9,9 @@
 use glam::{Affine3A, Mat3A, Vec3A};
 use thiserror::Error;
 
-use super::shape::{Aabb, Ray};
+use super::intersect::Aabb;
+
+use super::ray::Ray;
 
 /// Why an instance could not be placed.
 #[derive(Debug, Clone, PartialEq, Error)]

@@ -4,7 +4,9 @@
 
 pub mod accel;
 pub mod instance;
+pub mod intersect;
 pub mod julia;
 pub mod mesh;
+pub mod ray;
 pub mod shape;
 pub mod shapes;

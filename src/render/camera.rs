@@ -7,7 +7,7 @@
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 use thiserror::Error;
 
-use crate::geometry::shape::Ray;
+use crate::geometry::ray::Ray;
 
 /// Why a camera could not be set up.
 #[derive(Debug, Clone, PartialEq, Error)]

@@ -16,7 +16,8 @@ use super::light::orthonormal_basis;
 use super::material::{Material, fresnel_dielectric, reflect, refract};
 use super::sampler::SampleKey;
 use crate::geometry::accel::{Accel, Hit};
-use crate::geometry::shape::{Cost, Intersect, Ray};
+use crate::geometry::intersect::{Cost, Intersect};
+use crate::geometry::ray::Ray;
 
 /// Relative size of the offset of secondary ray origins.
 const OFFSET_SCALE: f32 = 2e-4;

@@ -14,7 +14,8 @@ use super::frame::{Filter, Frame, RenderError, RenderSettings};
 use super::integrator::{FirstHit, Integrator, RayCounts};
 use super::sampler::SampleKey;
 use crate::geometry::accel::Accel;
-use crate::geometry::shape::{Cost, Shape};
+use crate::geometry::intersect::Cost;
+use crate::geometry::shape::Shape;
 
 /// What a render did, for `--stats` and the benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -83,7 +83,9 @@
 
 use glam::{Quat, Vec2, Vec3A};
 
-use super::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use super::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+
+use super::ray::Ray;
 use super::shapes::{BOUNDS_PAD, ShapeError, atan2_turns, turn_about_y};
 
 mod quat;

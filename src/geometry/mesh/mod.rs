@@ -30,7 +30,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::triangle::Triangle;
 
-use super::shape::{Aabb, SurfaceHit};
+use super::intersect::{Aabb, SurfaceHit};
 
 mod obj;
 mod traverse;

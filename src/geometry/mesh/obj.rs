@@ -25,7 +25,7 @@ impl Mesh {
     /// missing vertex; the mesh is invalid as in [`Mesh::from_triangles`] (for instance it has no
     /// faces).
     ///
-    /// [`SurfaceHit::uv`]: crate::geometry::shape::SurfaceHit::uv
+    /// [`SurfaceHit::uv`]: crate::geometry::intersect::SurfaceHit::uv
     pub fn from_obj(path: &Path, smooth: bool) -> Result<Mesh, MeshError> {
         let bytes = read_limited(path)?;
         // Triangulated, a single index per vertex, points and lines dropped.

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use glam::{Vec2, Vec3, Vec3A};
 
 use super::{Mesh, MeshError};
-use crate::geometry::shape::{Cost, Intersect, Ray};
+use crate::geometry::intersect::{Cost, Intersect};
+use crate::geometry::ray::Ray;
 
 mod obj;
 mod traverse;

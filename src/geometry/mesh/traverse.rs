@@ -8,7 +8,8 @@ use obvhs::faststack::StackStack;
 use obvhs::traverse;
 
 use super::{Mesh, STACK_SIZE};
-use crate::geometry::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use crate::geometry::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+use crate::geometry::ray::Ray;
 
 /// Relative padding of a node's far distance. The slab distances are a few roundings away from
 /// exact; Ize (2013) pads by `2γ₃ ≈ 3.6e-7` for the plain slab test, ours has two more operations.

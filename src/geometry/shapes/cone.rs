@@ -6,7 +6,8 @@ use glam::{DVec3, Vec2, Vec3A};
 use super::{
     Part, ShapeError, check_size, finish, in_range, padded, polar_uv, turn_about_y, usable,
 };
-use crate::geometry::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use crate::geometry::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+use crate::geometry::ray::Ray;
 
 /// A closed cone standing on the y axis: the base, a disk of `radius` at y = 0 (capped, normal
 /// -y), and the apex at y = `height`: `sqrt(x² + z²) ≤ radius · (1 - y / height)`, `0 ≤ y ≤

@@ -4,7 +4,8 @@
 use glam::{Vec2, Vec3, Vec3A};
 
 use super::{ShapeError, check_size, finish, in_range, padded, usable};
-use crate::geometry::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use crate::geometry::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+use crate::geometry::ray::Ray;
 
 /// An axis-aligned box centred at the origin, `|x| ≤ half_size.x` and so on.
 ///

@@ -6,7 +6,8 @@ use glam::{Vec2, Vec3A};
 use super::{
     Part, ShapeError, check_size, finish, in_range, padded, polar_uv, turn_about_y, usable,
 };
-use crate::geometry::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use crate::geometry::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+use crate::geometry::ray::Ray;
 
 /// A closed cylinder about the y axis: `x² + z² ≤ radius²`, `|y| ≤ half_height`, both caps.
 ///

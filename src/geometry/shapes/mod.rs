@@ -27,16 +27,18 @@
 //! Sizes (radii, half sizes, heights) must lie in [`MIN_SIZE`]`..=`[`MAX_SIZE`]: outside that the
 //! `f32` squares and the torus quartic lose their precision.
 //!
-//! [`Intersect`]: super::shape::Intersect
-//! [`Intersect::bounds`]: super::shape::Intersect::bounds
-//! [`Intersect::occluded`]: super::shape::Intersect::occluded
+//! [`Intersect`]: super::intersect::Intersect
+//! [`Intersect::bounds`]: super::intersect::Intersect::bounds
+//! [`Intersect::occluded`]: super::intersect::Intersect::occluded
 
 use std::f32::consts::{FRAC_1_PI, FRAC_PI_2, FRAC_PI_4, PI};
 
 use glam::{Vec2, Vec3, Vec3A};
 use thiserror::Error;
 
-use super::shape::{Aabb, Ray, SurfaceHit};
+use super::intersect::{Aabb, SurfaceHit};
+
+use super::ray::Ray;
 
 /// The smallest size (radius, half size, height) a shape accepts.
 pub const MIN_SIZE: f32 = 1e-6;

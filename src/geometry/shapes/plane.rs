@@ -4,7 +4,8 @@
 use glam::{Vec2, Vec3, Vec3A};
 
 use super::{ShapeError, check_size, finish, in_range, padded, polar_uv, usable};
-use crate::geometry::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use crate::geometry::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+use crate::geometry::ray::Ray;
 
 /// The infinite plane of the points `p` with `normal · p = offset`: `normal` is unit length, and
 /// `offset` is the signed distance of the plane from the origin along it.

@@ -4,7 +4,8 @@
 use glam::{Vec2, Vec3A};
 
 use super::{ShapeError, atan2_turns, check_size, finish, in_range, padded, turn_about_y, usable};
-use crate::geometry::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use crate::geometry::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+use crate::geometry::ray::Ray;
 
 /// A sphere of `radius` centred at the origin.
 ///

@@ -11,7 +11,8 @@ use glam::{DVec3, Vec3, Vec3A};
 use proptest::prelude::*;
 
 use super::*;
-use crate::geometry::shape::{Cost, Intersect, Shape};
+use crate::geometry::intersect::{Cost, Intersect};
+use crate::geometry::shape::Shape;
 
 mod cone;
 mod cuboid;

@@ -7,7 +7,8 @@ use glam::{DVec3, Vec2, Vec3A};
 use super::{
     ShapeError, atan2_turns, check_size, finish, in_range, padded, turn_about_y, usable, wrap_turn,
 };
-use crate::geometry::shape::{Aabb, Cost, Intersect, Ray, SurfaceHit};
+use crate::geometry::intersect::{Aabb, Cost, Intersect, SurfaceHit};
+use crate::geometry::ray::Ray;
 
 /// A ring torus in the xz-plane around the y axis: the points at distance `minor_radius` from the
 /// circle of `major_radius` about y, `(sqrt(x² + z²) - R)² + y² = r²`. `new` requires `0 < r <
