@@ -5,7 +5,7 @@ use std::fmt;
 
 use rayon::prelude::*;
 
-use super::image::Image;
+use super::image::{Image, mismatch};
 
 /// The default `fail` and `warn` thresholds: a little more than one 8-bit code (1/255 ≈
 /// 0.00392), so that a PNG off by one code passes and one off by two fails.
@@ -193,37 +193,6 @@ pub fn format_percent(p: f64) -> String {
     let s = format!("{p:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     format!("{s}%")
-}
-
-/// Why two images cannot be compared value by value, if they cannot.
-pub(super) fn mismatch(golden: &Image, actual: &Image) -> Option<String> {
-    if (golden.width(), golden.height()) != (actual.width(), actual.height()) {
-        return Some(format!(
-            "size mismatch: the golden is {}x{}, the actual image {}x{}",
-            golden.width(),
-            golden.height(),
-            actual.width(),
-            actual.height()
-        ));
-    }
-    if golden.channels() != actual.channels() {
-        let names = |n: usize| if n == 4 { "RGBA" } else { "RGB" };
-        return Some(format!(
-            "channel mismatch: the golden has {} channels ({}), the actual image {} ({})",
-            golden.channels(),
-            names(golden.channels()),
-            actual.channels(),
-            names(actual.channels())
-        ));
-    }
-    if golden.encoding() != actual.encoding() {
-        return Some(format!(
-            "format mismatch: the golden holds {}, the actual image {}",
-            golden.encoding().name(),
-            actual.encoding().name()
-        ));
-    }
-    None
 }
 
 /// Compares two images value by value under `thresholds` (module docs of [`crate::golden`]).

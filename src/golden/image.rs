@@ -1,5 +1,5 @@
-//! Images as their files store them: PNG codes over 255 or 65535, EXR floats as written; and
-//! the difference of two images as a picture.
+//! Images as their files store them: PNG codes over 255 or 65535, EXR floats as written;
+//! whether two of them can be compared at all; and the difference of two images as a picture.
 //!
 //! The crate's own readers ([`read_png`](crate::output::image::read_png),
 //! [`read_exr`](crate::output::image::read_exr)) return linear premultiplied films, which is
@@ -276,6 +276,38 @@ fn load_exr(path: &Path) -> Result<Image, GoldenError> {
 /// The colour of a non-finite value in a difference image: magenta.
 const NON_FINITE_COLOUR: [f32; 3] = [1.0, 0.0, 1.0];
 
+/// Why two images cannot be compared value by value, if they cannot: sizes, channels or
+/// encodings that differ. Both [`diff_image`] and the comparison ask it first.
+pub(super) fn mismatch(golden: &Image, actual: &Image) -> Option<String> {
+    if (golden.width(), golden.height()) != (actual.width(), actual.height()) {
+        return Some(format!(
+            "size mismatch: the golden is {}x{}, the actual image {}x{}",
+            golden.width(),
+            golden.height(),
+            actual.width(),
+            actual.height()
+        ));
+    }
+    if golden.channels() != actual.channels() {
+        let names = |n: usize| if n == 4 { "RGBA" } else { "RGB" };
+        return Some(format!(
+            "channel mismatch: the golden has {} channels ({}), the actual image {} ({})",
+            golden.channels(),
+            names(golden.channels()),
+            actual.channels(),
+            names(actual.channels())
+        ));
+    }
+    if golden.encoding() != actual.encoding() {
+        return Some(format!(
+            "format mismatch: the golden holds {}, the actual image {}",
+            golden.encoding().name(),
+            actual.encoding().name()
+        ));
+    }
+    None
+}
+
 /// The difference of two images as an RGB picture of display values (0..1, [`Encoding::Srgb`],
 /// what [`write_diff_png`] stores as codes), the size of the images:
 ///
@@ -300,7 +332,7 @@ pub fn diff_image(
     heatmap: bool,
     fail: f32,
 ) -> Result<Image, GoldenError> {
-    if let Some(reason) = super::compare::mismatch(golden, actual) {
+    if let Some(reason) = mismatch(golden, actual) {
         return Err(GoldenError::NotComparable(reason));
     }
     if !(scale.is_finite() && scale > 0.0) {
