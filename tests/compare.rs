@@ -506,3 +506,89 @@ fn exr_halves_and_floats_compare() {
     assert_eq!(code, 1);
     assert!(out.contains("format mismatch"), "{out}");
 }
+
+/// The error (the closing line) of a run.
+fn last_line(err: &str) -> &str {
+    err.lines().last().unwrap_or("")
+}
+
+#[test]
+fn a_missing_image_is_not_a_difference() {
+    let s = Scratch::new("missing-side");
+    let g = s.join("g.png");
+    png_codes(&g, 8, 8, gradient);
+    // Two files, the new one missing: a failure (exit 1) in which nothing was compared.
+    let nope = s.join("nope.png");
+    let (code, out, err) = run(&[&g, &nope]);
+    assert_eq!(code, 1, "{out}{err}");
+    let line = last_line(&err);
+    assert!(
+        line.contains(&format!(
+            "FAILURE: nothing was compared: {} does not exist",
+            nope.display()
+        )),
+        "{err}"
+    );
+    assert!(!err.contains("differ"), "{err}");
+    // The golden missing, and both.
+    let (code, _, err) = run(&[&nope, &g]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        last_line(&err).contains("nothing was compared: the golden"),
+        "{err}"
+    );
+    let (code, _, err) = run(&[&nope, &s.join("nope2.png")]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        last_line(&err).contains("nothing was compared: neither"),
+        "{err}"
+    );
+    // Images that differ still say so; a size mismatch says it was not compared.
+    let a = s.join("a.png");
+    png_codes(&a, 8, 8, |x, y| gradient(x, y) + 9);
+    let (code, _, err) = run(&[&g, &a]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        last_line(&err).ends_with("FAILURE: the images differ"),
+        "{err}"
+    );
+    png_codes(&a, 4, 8, gradient);
+    let (code, _, err) = run(&[&g, &a]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        last_line(&err).contains("FAILURE: the images cannot be compared: size mismatch"),
+        "{err}"
+    );
+
+    // Folders: one frame not rendered, one that differs.
+    let (gd, ad) = (s.dir("golden"), s.dir("out"));
+    for f in 0..3 {
+        png_codes(&gd.join(format!("frame_{f:04}.png")), 8, 4, gradient);
+    }
+    png_codes(&ad.join("frame_0000.png"), 8, 4, gradient);
+    png_codes(&ad.join("frame_0002.png"), 8, 4, gradient);
+    let (code, _, err) = run(&[&gd, &ad]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        last_line(&err).ends_with("FAILURE: 1 of 3 images failed: 1 has no new image to compare"),
+        "{err}"
+    );
+    png_codes(&ad.join("frame_0002.png"), 8, 4, |x, y| gradient(x, y) + 9);
+    let (code, _, err) = run(&[&gd.join("frame_####.png"), &ad.join("frame_####.png")]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        last_line(&err)
+            .ends_with("FAILURE: 2 of 3 images failed: 1 has no new image to compare, 1 differs"),
+        "{err}"
+    );
+    // Nothing rendered at all.
+    let empty = s.dir("empty");
+    let (code, _, err) = run(&[&gd, &empty]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        last_line(&err).ends_with(
+            "FAILURE: 3 of 3 images failed: 3 have no new image to compare; nothing was compared"
+        ),
+        "{err}"
+    );
+}

@@ -9,6 +9,8 @@
 //! 1 when one fails, including a golden that does not exist (the message says how to bless it)
 //! and a golden without its actual image; 2 for bad usage or a file that exists but cannot be
 //! read or decoded (an unreadable file wins over failures: the comparison is not complete).
+//! The closing line of a failure says what happened: images that differ, or images missing
+//! on one side, and "nothing was compared" when no pair of images was.
 //!
 //! Differences (`--diff`): for two files, the difference image of the pair, written whenever
 //! the images could be compared; for a set, a folder (created if needed) with one
@@ -180,18 +182,109 @@ pub fn compare(plan: &ComparePlan, out: &mut dyn Write) -> Result<(), CliError> 
             outcomes.len()
         )));
     }
-    let failed = outcomes
+    if outcomes
         .iter()
-        .filter(|o| o.verdict() == Some(Verdict::Failure))
-        .count();
-    if failed > 0 {
-        return Err(CliError::Failed(if pairing.set {
-            format!("FAILURE: {failed} of {} images failed", outcomes.len())
-        } else {
-            "FAILURE: the images differ".to_owned()
-        }));
+        .any(|o| o.verdict() == Some(Verdict::Failure))
+    {
+        return Err(CliError::Failed(failure_line(
+            pairing.set,
+            &pairing.pairs,
+            &outcomes,
+        )));
     }
     Ok(())
+}
+
+/// Why a failing pair failed, for the closing line: (singular, plural) of what its images
+/// did, so that a missing image never reads as a difference.
+fn failure_kind(outcome: &Outcome) -> Option<(&'static str, &'static str)> {
+    match outcome {
+        Outcome::MissingActual => Some((
+            "has no new image to compare",
+            "have no new image to compare",
+        )),
+        Outcome::MissingGolden { .. } => Some(("has no golden", "have no golden")),
+        Outcome::Unreadable(_) => None,
+        Outcome::Compared { comparison, diff } => {
+            if !comparison.compared() {
+                Some(("cannot be compared", "cannot be compared"))
+            } else if comparison.verdict == Verdict::Failure {
+                Some(("differs", "differ"))
+            } else if diff.is_err() {
+                Some((
+                    "passes but its difference image was not written",
+                    "pass but their difference images were not written",
+                ))
+            } else {
+                None
+            }
+        }
+    }
+}
+
+/// The last line of a failing comparison (at least one outcome fails, none is unreadable): what
+/// happened, and "nothing was compared" when no pair of images was compared at all.
+///
+/// Two files: `FAILURE: the images differ`, `FAILURE: the images cannot be compared: <why>`,
+/// `FAILURE: nothing was compared: <file> does not exist`, …; a set: `FAILURE: 2 of 3 images
+/// failed: 1 has no new image to compare, 1 differs` (`; nothing was compared` when none was).
+fn failure_line(set: bool, pairs: &[Pair], outcomes: &[Outcome]) -> String {
+    if let ([pair], [outcome], false) = (pairs, outcomes, set) {
+        return match outcome {
+            Outcome::MissingActual => format!(
+                "FAILURE: nothing was compared: {} does not exist",
+                pair.actual.display()
+            ),
+            Outcome::MissingGolden {
+                actual_exists: true,
+            } => format!(
+                "FAILURE: nothing was compared: the golden {} does not exist",
+                pair.golden.display()
+            ),
+            Outcome::MissingGolden {
+                actual_exists: false,
+            } => format!(
+                "FAILURE: nothing was compared: neither {} nor {} exists",
+                pair.golden.display(),
+                pair.actual.display()
+            ),
+            Outcome::Compared { comparison: c, .. } if !c.compared() => format!(
+                "FAILURE: the images cannot be compared: {}",
+                c.reason.as_deref().unwrap_or("they differ in kind")
+            ),
+            Outcome::Compared {
+                comparison: c,
+                diff: Err(e),
+            } if c.verdict != Verdict::Failure => format!("FAILURE: {e}"),
+            _ => "FAILURE: the images differ".to_owned(),
+        };
+    }
+    // Kinds in order of first appearance, with their counts.
+    let mut kinds: Vec<((&str, &str), usize)> = Vec::new();
+    for kind in outcomes.iter().filter_map(failure_kind) {
+        match kinds.iter_mut().find(|(k, _)| *k == kind) {
+            Some((_, n)) => *n += 1,
+            None => kinds.push((kind, 1)),
+        }
+    }
+    let failed: usize = kinds.iter().map(|(_, n)| n).sum();
+    let parts: Vec<String> = kinds
+        .iter()
+        .map(|((one, many), n)| format!("{n} {}", if *n == 1 { one } else { many }))
+        .collect();
+    let compared = outcomes
+        .iter()
+        .any(|o| matches!(o, Outcome::Compared { comparison, .. } if comparison.compared()));
+    format!(
+        "FAILURE: {failed} of {} images failed: {}{}",
+        outcomes.len(),
+        parts.join(", "),
+        if compared {
+            ""
+        } else {
+            "; nothing was compared"
+        }
+    )
 }
 
 /// The file name of each pair's difference image in a set's `--diff` folder.
