@@ -42,12 +42,7 @@ const LAYERS: &[&[&str]] = &[
 
 /// References the lint lets through: (file, resolved target module path). Nothing else is
 /// allowed.
-const KNOWN_EDGES: &[(&str, &str)] = &[
-    // removed by the pipeline work; delete this entry then. `output` composites captions with
-    // `scene`'s `Caption` type while `scene` imports `output` (sequence, text): the one
-    // two-way dependency between the two modules of layer 3.
-    ("src/output/caption.rs", "scene::caption"),
-];
+const KNOWN_EDGES: &[(&str, &str)] = &[];
 
 /// A lexical token; comments and whitespace are dropped, literals kept apart from code.
 #[derive(Debug, Clone, PartialEq)]
