@@ -5,6 +5,8 @@
 
 pub mod euler;
 pub mod expr;
+pub mod key_times;
+pub mod named;
 pub mod quat;
 pub mod reparam;
 pub mod rotation;

@@ -19,6 +19,7 @@
 use glam::{DMat3, DQuat, DVec3};
 use thiserror::Error;
 
+use super::key_times::{KeyTimeError, KeyTimes};
 use super::quat::align_hemispheres;
 use super::rotation::{SMALL_ANGLE, quat_from_rotvec, rotvec_from_quat};
 
@@ -38,10 +39,9 @@ pub enum EndCondition {
 pub enum SplineError {
     #[error("a rotation spline needs at least 2 keys, found {0}")]
     TooFewKeys(usize),
-    #[error("{times} key times for {keys} keys")]
-    LengthMismatch { times: usize, keys: usize },
-    #[error("key times must be finite and strictly increasing (key {index})")]
-    BadTimes { index: usize },
+    /// Not one time per key, or a bad key time.
+    #[error(transparent)]
+    Times(#[from] KeyTimeError),
     #[error("key {index} is not a finite quaternion")]
     BadKey { index: usize },
     #[error(
@@ -59,7 +59,7 @@ const TOLERANCE: f64 = 1e-15;
 /// A C2 interpolating rotation spline over keys at strictly increasing times.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RotationSpline {
-    times: Vec<f64>,
+    times: KeyTimes,
     keys: Vec<DQuat>,
     /// `φ_i(τ) = τ (c[0] + τ (c[1] + τ c[2]))` on segment `i`.
     coeffs: Vec<[DVec3; 3]>,
@@ -133,26 +133,17 @@ fn acceleration_nonlinear_term(phi: DVec3, dphi: DVec3) -> DVec3 {
 }
 
 impl RotationSpline {
-    /// Builds the spline through `keys` at `times` (strictly increasing, finite; at least two).
+    /// Builds the spline through `keys` at `times` (valid [`KeyTimes`], one per key; at least
+    /// two).
     ///
     /// The keys are hemisphere-aligned first, and each segment turns by the rotation vector of
     /// `R_i⁻¹ R_{i+1}` (at most 180°): key spacing must be dense enough for that to be meant.
     pub fn new(times: &[f64], keys: &[DQuat], end: EndCondition) -> Result<Self, SplineError> {
         let n = keys.len();
-        if times.len() != n {
-            return Err(SplineError::LengthMismatch {
-                times: times.len(),
-                keys: n,
-            });
-        }
-        if n < 2 {
+        if n < 2 && times.len() == n {
             return Err(SplineError::TooFewKeys(n));
         }
-        for (i, t) in times.iter().enumerate() {
-            if !t.is_finite() || (i > 0 && *t <= times[i - 1]) {
-                return Err(SplineError::BadTimes { index: i });
-            }
-        }
+        let times = KeyTimes::for_keys(times, n)?;
         let mut keys: Vec<DQuat> = keys.to_vec();
         for (index, q) in keys.iter_mut().enumerate() {
             let len = q.length();
@@ -306,7 +297,7 @@ impl RotationSpline {
             })
             .collect();
         Ok(Self {
-            times: times.to_vec(),
+            times,
             keys,
             coeffs,
         })
@@ -411,6 +402,7 @@ pub(crate) fn gauss_legendre(a: f64, b: f64, pieces: usize, f: impl Fn(f64) -> f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interp::key_times::KeyTimeProblem;
     use crate::interp::rotation::angle_between;
 
     fn keys() -> (Vec<f64>, Vec<DQuat>) {
@@ -513,7 +505,13 @@ mod tests {
         );
         assert_eq!(
             RotationSpline::new(&[0.0, 0.0], &[q, q], EndCondition::Natural),
-            Err(SplineError::BadTimes { index: 1 })
+            Err(SplineError::Times(KeyTimeError::Key {
+                index: 1,
+                problem: KeyTimeProblem::NotIncreasing {
+                    time: 0.0,
+                    previous: 0.0
+                }
+            }))
         );
         assert_eq!(
             RotationSpline::new(

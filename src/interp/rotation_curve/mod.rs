@@ -16,96 +16,48 @@
 //! Keys are hemisphere-aligned before any curve is built, so no segment takes the long way round
 //! by accident.
 
-use std::fmt;
-use std::str::FromStr;
-
 use glam::{DMat3, DQuat, DVec3};
 use thiserror::Error;
 
 use super::euler::{EulerSeq, euler_from_quat, euler_lerp, euler_to_quat};
+use super::key_times::{KeyTimeError, KeyTimes};
+use super::named::named_enum;
 use super::quat::{SlerpArc, align_hemispheres, exp, log, nlerp, slerp_unchecked};
 use super::rotation::{RotationError, matrix_lerp, quat_from_rotation_matrix};
 use super::rotation_spline::{EndCondition, RotationSpline, SplineError};
 
-/// How a rotation track interpolates between its keys. The names are the scene file's.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum RotationMode {
-    /// Hold each key until the next (glTF STEP).
-    Step,
-    /// Entry-wise lerp of the rotation matrices: not a rotation in between (the lecture's point).
-    MatrixLerp,
-    /// Lerp of the three Euler angles of one sequence.
-    Euler,
-    /// Normalized lerp of quaternions: the slerp path at uneven speed.
-    Nlerp,
-    /// Spherical linear interpolation: constant angular speed within each segment.
-    Slerp,
-    /// Shoemake's spherical quadrangle interpolation, C1.
-    Squad,
-    /// Spherical cubic Bézier through the keys (Shoemake's control points), C1.
-    Bezier,
-    /// Cumulative cubic B-spline (Kim, Kim & Shin 1995): C2, passes through the first and last
-    /// key only.
-    BSpline,
-    /// The C2 interpolating spline: through every key, continuous angular velocity and
-    /// acceleration.
-    Spline,
+named_enum! {
+    /// How a rotation track interpolates between its keys. The names are the scene file's.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub enum RotationMode("rotation interpolation") {
+        /// Hold each key until the next (glTF STEP).
+        Step = "step",
+        /// Entry-wise lerp of the rotation matrices: not a rotation in between (the lecture's
+        /// point).
+        MatrixLerp = "matrix-lerp",
+        /// Lerp of the three Euler angles of one sequence.
+        Euler = "euler",
+        /// Normalized lerp of quaternions: the slerp path at uneven speed.
+        Nlerp = "nlerp",
+        /// Spherical linear interpolation: constant angular speed within each segment.
+        Slerp = "slerp",
+        /// Shoemake's spherical quadrangle interpolation, C1.
+        Squad = "squad",
+        /// Spherical cubic Bézier through the keys (Shoemake's control points), C1.
+        Bezier = "bezier",
+        /// Cumulative cubic B-spline (Kim, Kim & Shin 1995): C2, passes through the first and
+        /// last key only.
+        BSpline = "bspline",
+        /// The C2 interpolating spline: through every key, continuous angular velocity and
+        /// acceleration.
+        Spline = "spline",
+    }
 }
 
 impl RotationMode {
-    pub const ALL: [RotationMode; 9] = [
-        RotationMode::Step,
-        RotationMode::MatrixLerp,
-        RotationMode::Euler,
-        RotationMode::Nlerp,
-        RotationMode::Slerp,
-        RotationMode::Squad,
-        RotationMode::Bezier,
-        RotationMode::BSpline,
-        RotationMode::Spline,
-    ];
-
-    /// The scene file's name of the mode.
-    pub fn name(self) -> &'static str {
-        match self {
-            RotationMode::Step => "step",
-            RotationMode::MatrixLerp => "matrix-lerp",
-            RotationMode::Euler => "euler",
-            RotationMode::Nlerp => "nlerp",
-            RotationMode::Slerp => "slerp",
-            RotationMode::Squad => "squad",
-            RotationMode::Bezier => "bezier",
-            RotationMode::BSpline => "bspline",
-            RotationMode::Spline => "spline",
-        }
-    }
-
     /// Whether the curve passes through every key.
     pub fn interpolates(self) -> bool {
         self != RotationMode::BSpline
-    }
-}
-
-impl fmt::Display for RotationMode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// An unknown rotation mode name.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[error(
-    "unknown rotation interpolation \"{0}\"; expected one of: step, matrix-lerp, euler, nlerp, slerp, squad, bezier, bspline, spline"
-)]
-pub struct UnknownMode(pub String);
-
-impl FromStr for RotationMode {
-    type Err = UnknownMode;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        RotationMode::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| UnknownMode(s.to_string()))
     }
 }
 
@@ -199,12 +151,9 @@ impl Orientation {
 /// Why a rotation curve could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum CurveError {
-    #[error("a track needs at least one key")]
-    NoKeys,
-    #[error("{times} key times for {keys} keys")]
-    LengthMismatch { times: usize, keys: usize },
-    #[error("key {index}: the time must be finite and later than the previous key's")]
-    BadTime { index: usize },
+    /// No keys, not one time per key, or a bad key time.
+    #[error(transparent)]
+    Times(#[from] KeyTimeError),
     #[error("key {index}: {source}")]
     BadKey {
         index: usize,
@@ -245,25 +194,6 @@ enum Data {
 pub struct RotationCurve {
     mode: RotationMode,
     data: Data,
-}
-
-/// Checks key times: finite, strictly increasing, one per key.
-pub(crate) fn check_times(times: &[f64], keys: usize) -> Result<(), CurveError> {
-    if keys == 0 {
-        return Err(CurveError::NoKeys);
-    }
-    if times.len() != keys {
-        return Err(CurveError::LengthMismatch {
-            times: times.len(),
-            keys,
-        });
-    }
-    for (index, t) in times.iter().enumerate() {
-        if !t.is_finite() || (index > 0 && *t <= times[index - 1]) {
-            return Err(CurveError::BadTime { index });
-        }
-    }
-    Ok(())
 }
 
 /// The tangent at every key in log coordinates, per unit of time: the chord average
@@ -448,7 +378,7 @@ fn kks_eval(c0: DQuat, w: &[DVec3; 3], u: f64) -> DQuat {
 }
 
 impl RotationCurve {
-    /// Builds the curve of `mode` through `keys` at `times` (finite, strictly increasing).
+    /// Builds the curve of `mode` through `keys` at `times` (valid [`KeyTimes`], one per key).
     /// `seq` is the Euler sequence of the `euler` mode (ignored otherwise).
     ///
     /// A single key gives a constant curve. Matrix keys must be rotations except in
@@ -459,7 +389,7 @@ impl RotationCurve {
         keys: &[RotationKey],
         seq: EulerSeq,
     ) -> Result<Self, CurveError> {
-        check_times(times, keys.len())?;
+        let times = &KeyTimes::for_keys(times, keys.len())?;
         let data = match mode {
             RotationMode::MatrixLerp => Data::MatrixLerp(
                 keys.iter()

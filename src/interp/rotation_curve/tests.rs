@@ -55,7 +55,12 @@ fn mode_names_round_trip() {
     for m in RotationMode::ALL {
         assert_eq!(m.name().parse::<RotationMode>(), Ok(m));
     }
-    assert!("Slerp".parse::<RotationMode>().is_err());
+    assert_eq!(
+        "Slerp".parse::<RotationMode>().unwrap_err().to_string(),
+        "unknown rotation interpolation \"Slerp\"; expected one of: step, matrix-lerp, euler, \
+         nlerp, slerp, squad, bezier, bspline, spline"
+    );
+    assert_eq!(RotationMode::NAMES.len(), RotationMode::ALL.len());
 }
 
 #[test]
@@ -213,11 +218,11 @@ fn matrix_lerp_mode_accepts_any_matrix_and_other_modes_refuse() {
     ));
     assert!(matches!(
         RotationCurve::new(RotationMode::Slerp, &[0.0, 0.0], &keys[..1].repeat(2), seq),
-        Err(CurveError::BadTime { index: 1 })
+        Err(CurveError::Times(KeyTimeError::Key { index: 1, .. }))
     ));
     assert!(matches!(
         RotationCurve::new(RotationMode::Slerp, &[], &[], seq),
-        Err(CurveError::NoKeys)
+        Err(CurveError::Times(KeyTimeError::NoKeys))
     ));
 }
 

@@ -7,12 +7,10 @@
 //! track ([`AxisAngleTrack`]): `0° → 720°` is two full turns, although every shortest-path slerp
 //! between two orientations stays below 180°.
 
-use std::fmt;
-use std::str::FromStr;
-
 use glam::{DQuat, DVec3};
-use thiserror::Error;
 
+use super::key_times::{KeyTimeError, KeyTimes};
+use super::named::named_enum;
 use super::reparam::ArcLength;
 use super::rotation::angle_between;
 use super::rotation_curve::{Orientation, RotationCurve};
@@ -65,33 +63,23 @@ impl Curve for RotationCurve {
     }
 }
 
-/// Easing of the fraction `u` within every segment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Easing {
-    /// `u` as is.
-    #[default]
-    None,
-    /// Starts slowly: `u²`.
-    In,
-    /// Ends slowly: `1 − (1 − u)²`.
-    Out,
-    /// Starts and ends slowly (smoothstep): `3u² − 2u³`; the curve stops at every key.
-    InOut,
+named_enum! {
+    /// Easing of the fraction `u` within every segment.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Easing("easing") {
+        /// `u` as is.
+        #[default]
+        None = "none",
+        /// Starts slowly: `u²`.
+        In = "in",
+        /// Ends slowly: `1 − (1 − u)²`.
+        Out = "out",
+        /// Starts and ends slowly (smoothstep): `3u² − 2u³`; the curve stops at every key.
+        InOut = "in-out",
+    }
 }
 
 impl Easing {
-    pub const ALL: [Easing; 4] = [Easing::None, Easing::In, Easing::Out, Easing::InOut];
-
-    /// The scene file's name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Easing::None => "none",
-            Easing::In => "in",
-            Easing::Out => "out",
-            Easing::InOut => "in-out",
-        }
-    }
-
     /// `ease(0) = 0`, `ease(1) = 1`, monotone on `[0, 1]`.
     #[inline]
     pub fn apply(self, u: f64) -> f64 {
@@ -104,86 +92,24 @@ impl Easing {
     }
 }
 
-/// What a track does outside its key range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Extrapolation {
-    /// Hold the first (or last) key's value.
-    #[default]
-    Hold,
-    /// Repeat the keyed range: the value at `t + duration` is the value at `t`.
-    Cycle,
-    /// Repeat it forwards and backwards alternately.
-    PingPong,
-}
-
-impl Extrapolation {
-    pub const ALL: [Extrapolation; 3] = [
-        Extrapolation::Hold,
-        Extrapolation::Cycle,
-        Extrapolation::PingPong,
-    ];
-
-    /// The scene file's name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Extrapolation::Hold => "hold",
-            Extrapolation::Cycle => "cycle",
-            Extrapolation::PingPong => "ping-pong",
-        }
+named_enum! {
+    /// What a track does outside its key range.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Extrapolation("extrapolation") {
+        /// Hold the first (or last) key's value.
+        #[default]
+        Hold = "hold",
+        /// Repeat the keyed range: the value at `t + duration` is the value at `t`.
+        Cycle = "cycle",
+        /// Repeat it forwards and backwards alternately.
+        PingPong = "ping-pong",
     }
-}
-
-macro_rules! named_enum {
-    ($t:ty, $what:literal) => {
-        impl fmt::Display for $t {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str(self.name())
-            }
-        }
-        impl FromStr for $t {
-            type Err = UnknownName;
-            fn from_str(s: &str) -> Result<Self, Self::Err> {
-                <$t>::ALL
-                    .into_iter()
-                    .find(|e| e.name() == s)
-                    .ok_or_else(|| UnknownName {
-                        what: $what,
-                        found: s.to_string(),
-                        expected: <$t>::ALL
-                            .iter()
-                            .map(|e| e.name())
-                            .collect::<Vec<_>>()
-                            .join(", "),
-                    })
-            }
-        }
-    };
-}
-named_enum!(Easing, "easing");
-named_enum!(Extrapolation, "extrapolation");
-
-/// An unknown easing or extrapolation name.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[error("unknown {what} \"{found}\"; expected one of: {expected}")]
-pub struct UnknownName {
-    pub what: &'static str,
-    pub found: String,
-    pub expected: String,
-}
-
-/// Why a track could not be built.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum TrackError {
-    #[error("a track needs at least one key")]
-    NoKeys,
-    #[error("key {index}: the time must be finite and later than the previous key's")]
-    BadTime { index: usize },
 }
 
 /// Keyed values over time: times, a curve, easing, extrapolation, optional constant speed.
 #[derive(Debug, Clone)]
 pub struct Track<C> {
-    times: Vec<f64>,
+    times: KeyTimes,
     curve: C,
     easing: Easing,
     before: Extrapolation,
@@ -192,19 +118,11 @@ pub struct Track<C> {
 }
 
 impl<C: Curve> Track<C> {
-    /// A track over `curve`, whose keys are at `times` (finite, strictly increasing, as many as
-    /// the curve has keys: the curve was built on the same times).
-    pub fn new(times: &[f64], curve: C) -> Result<Self, TrackError> {
-        if times.is_empty() {
-            return Err(TrackError::NoKeys);
-        }
-        for (index, t) in times.iter().enumerate() {
-            if !t.is_finite() || (index > 0 && *t <= times[index - 1]) {
-                return Err(TrackError::BadTime { index });
-            }
-        }
+    /// A track over `curve`, whose keys are at `times` (valid [`KeyTimes`], as many as the curve
+    /// has keys: the curve was built on the same times).
+    pub fn new(times: &[f64], curve: C) -> Result<Self, KeyTimeError> {
         Ok(Self {
-            times: times.to_vec(),
+            times: KeyTimes::new(times)?,
             curve,
             easing: Easing::None,
             before: Extrapolation::Hold,
@@ -277,11 +195,11 @@ impl<C: Curve> Track<C> {
     }
 
     pub fn first_time(&self) -> f64 {
-        self.times[0]
+        self.times.first()
     }
 
     pub fn last_time(&self) -> f64 {
-        self.times[self.times.len() - 1]
+        self.times.last()
     }
 
     /// Maps any time into the keyed range by the extrapolation rules.

@@ -49,7 +49,11 @@ fn easing_keeps_the_keys_and_slows_the_ends() {
     let t = scalar_track(VectorMode::Linear, &[0.0, 1.0], &[0.0, 1.0]).with_easing(Easing::InOut);
     assert!(t.sample(0.01) < 0.001);
     assert!((t.sample(0.5) - 0.5).abs() < 1e-15);
-    assert!("sideways".parse::<Easing>().is_err());
+    assert_eq!(
+        "sideways".parse::<Easing>().unwrap_err().to_string(),
+        "unknown easing \"sideways\"; expected one of: none, in, out, in-out"
+    );
+    assert_eq!(Extrapolation::NAMES, ["hold", "cycle", "ping-pong"]);
     assert!("ping-pong".parse::<Extrapolation>().is_ok());
 }
 
@@ -78,15 +82,19 @@ fn bad_times_are_errors() {
     .unwrap();
     assert_eq!(
         Track::new(&[], curve.clone()).err(),
-        Some(TrackError::NoKeys)
+        Some(KeyTimeError::NoKeys)
     );
     assert_eq!(
-        Track::new(&[1.0, 1.0], curve.clone()).err(),
-        Some(TrackError::BadTime { index: 1 })
+        Track::new(&[1.0, 1.0], curve.clone())
+            .err()
+            .and_then(|e| e.index()),
+        Some(1)
     );
     assert_eq!(
-        Track::new(&[0.0, f64::NAN], curve).err(),
-        Some(TrackError::BadTime { index: 1 })
+        Track::new(&[0.0, f64::NAN], curve)
+            .err()
+            .and_then(|e| e.index()),
+        Some(1)
     );
 }
 

@@ -24,9 +24,11 @@
 
 use std::fmt::{self, Debug};
 use std::ops::{Add, Mul, Sub};
-use std::str::FromStr;
 
 use glam::{DVec2, DVec3, DVec4};
+
+use super::key_times::{KeyTimeError, KeyTimes};
+use super::named::named_enum;
 
 /// A value that a [`VectorCurve`] can interpolate: a point of a real vector space with a dot
 /// product (`f64`, `DVec2`, `DVec3`, `DVec4`).
@@ -91,93 +93,37 @@ macro_rules! impl_vector_value_for_glam {
 }
 impl_vector_value_for_glam!(DVec2, DVec3, DVec4);
 
-/// How a [`VectorCurve`] fills the time between its keys.
-///
-/// The names ([`VectorMode::name`], `Display`, `FromStr`) are those of the scene file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum VectorMode {
-    /// `step`: the previous key's value up to (not including) the next key time, as glTF `STEP`.
-    Step,
-    /// `linear`: straight lines between keys.
-    Linear,
-    /// `catmull-rom`: interpolating cubic, C1 in time; tangents from the keys' times (non-uniform).
-    CatmullRom,
-    /// `centripetal`: Catmull-Rom with centripetal (alpha = 0.5) knot spacing; no cusps.
-    Centripetal,
-    /// `hermite`: cubic Hermite with the keys' own tangents, as glTF `CUBICSPLINE`.
-    Hermite,
-    /// `bezier`: cubic Bezier segments through the keys with explicit or automatic handles.
-    Bezier,
-    /// `bspline`: uniform cubic B-spline with the keys as control points; C2, approximating.
-    BSpline,
+named_enum! {
+    /// How a [`VectorCurve`] fills the time between its keys.
+    ///
+    /// The names ([`VectorMode::name`], `Display`, `FromStr`) are those of the scene file.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum VectorMode("vector interpolation") {
+        /// `step`: the previous key's value up to (not including) the next key time, as glTF
+        /// `STEP`.
+        Step = "step",
+        /// `linear`: straight lines between keys.
+        Linear = "linear",
+        /// `catmull-rom`: interpolating cubic, C1 in time; tangents from the keys' times
+        /// (non-uniform).
+        CatmullRom = "catmull-rom",
+        /// `centripetal`: Catmull-Rom with centripetal (alpha = 0.5) knot spacing; no cusps.
+        Centripetal = "centripetal",
+        /// `hermite`: cubic Hermite with the keys' own tangents, as glTF `CUBICSPLINE`.
+        Hermite = "hermite",
+        /// `bezier`: cubic Bezier segments through the keys with explicit or automatic handles.
+        Bezier = "bezier",
+        /// `bspline`: uniform cubic B-spline with the keys as control points; C2, approximating.
+        BSpline = "bspline",
+    }
 }
 
 impl VectorMode {
-    /// Every mode, in the order of the scene documentation.
-    pub const ALL: [VectorMode; 7] = [
-        VectorMode::Step,
-        VectorMode::Linear,
-        VectorMode::CatmullRom,
-        VectorMode::Centripetal,
-        VectorMode::Hermite,
-        VectorMode::Bezier,
-        VectorMode::BSpline,
-    ];
-
-    /// The scene-file name: `step`, `linear`, `catmull-rom`, `centripetal`, `hermite`,
-    /// `bezier` or `bspline`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            VectorMode::Step => "step",
-            VectorMode::Linear => "linear",
-            VectorMode::CatmullRom => "catmull-rom",
-            VectorMode::Centripetal => "centripetal",
-            VectorMode::Hermite => "hermite",
-            VectorMode::Bezier => "bezier",
-            VectorMode::BSpline => "bspline",
-        }
-    }
-
-    /// Parses a scene-file name. Exactly the names of [`VectorMode::name`] are accepted
-    /// (case-sensitive, no surrounding whitespace).
-    pub fn parse(s: &str) -> Result<Self, ParseVectorModeError> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| ParseVectorModeError {
-                found: s.to_owned(),
-            })
-    }
-
     /// `true` when the curve passes through every key at its key time (all modes but
     /// [`VectorMode::BSpline`], which passes through the first and last key only).
     pub const fn interpolates_keys(self) -> bool {
         !matches!(self, VectorMode::BSpline)
     }
-}
-
-impl fmt::Display for VectorMode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for VectorMode {
-    type Err = ParseVectorModeError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::parse(s)
-    }
-}
-
-/// An unknown vector interpolation mode name.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "unknown vector interpolation `{found}`: expected one of step, linear, catmull-rom, \
-     centripetal, hermite, bezier, bspline"
-)]
-pub struct ParseVectorModeError {
-    /// The name that was given.
-    pub found: String,
 }
 
 /// One key of a [`VectorCurve`]: a value and two optional extras whose meaning depends on the
@@ -263,44 +209,9 @@ impl fmt::Display for TangentSide {
 /// Why a [`VectorCurve`] could not be built. Key indices are 0-based, in the order given.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CurveError {
-    /// No keys at all.
-    #[error("a vector curve needs at least one key")]
-    NoKeys,
-    /// `times` and `keys` differ in length.
-    #[error("{times} key times but {keys} keys")]
-    LengthMismatch {
-        /// `times.len()`.
-        times: usize,
-        /// `keys.len()`.
-        keys: usize,
-    },
-    /// A key time is NaN or infinite.
-    #[error("key {index}: time {time} is not finite")]
-    NonFiniteTime {
-        /// The key.
-        index: usize,
-        /// Its time.
-        time: f64,
-    },
-    /// A key time is not after the previous one.
-    #[error(
-        "key {index}: time {time} is not after the previous key's time {previous} \
-         (key times must be strictly increasing)"
-    )]
-    NotIncreasing {
-        /// The key.
-        index: usize,
-        /// Its time.
-        time: f64,
-        /// The previous key's time.
-        previous: f64,
-    },
-    /// The time from the previous key to this one overflows `f64`.
-    #[error("key {index}: the time step from the previous key overflows f64")]
-    TimeSpanOverflow {
-        /// The key.
-        index: usize,
-    },
+    /// No keys, not one time per key, or a bad key time.
+    #[error(transparent)]
+    Times(#[from] KeyTimeError),
     /// A key value has a NaN or infinite component.
     #[error("key {index}: value {value} is not finite")]
     NonFiniteValue {
@@ -451,7 +362,7 @@ fn ratio_or_zero<V: VectorValue>(v: V, num: f64, d: f64) -> V {
 #[derive(Clone, Debug, PartialEq)]
 pub struct VectorCurve<V> {
     mode: VectorMode,
-    times: Vec<f64>,
+    times: KeyTimes,
     values: Vec<V>,
     segments: Vec<Segment<V>>,
 }
@@ -459,38 +370,12 @@ pub struct VectorCurve<V> {
 impl<V: VectorValue> VectorCurve<V> {
     /// Validates the keys and precomputes the segments.
     ///
-    /// Preconditions, each reported as a [`CurveError`] naming the key: at least one key,
-    /// as many times as keys, finite and strictly increasing times, finite values, finite
+    /// Preconditions, each reported as a [`CurveError`] naming the key: valid [`KeyTimes`],
+    /// one per key (at least one key), finite values, finite
     /// tangents/handles (checked in `hermite` and `bezier` mode only; the other modes ignore
     /// them), and in `hermite` mode both tangents on interior keys.
     pub fn new(mode: VectorMode, times: &[f64], keys: &[VectorKey<V>]) -> Result<Self, CurveError> {
-        if keys.is_empty() {
-            return Err(CurveError::NoKeys);
-        }
-        if times.len() != keys.len() {
-            return Err(CurveError::LengthMismatch {
-                times: times.len(),
-                keys: keys.len(),
-            });
-        }
-        for (index, &time) in times.iter().enumerate() {
-            if !time.is_finite() {
-                return Err(CurveError::NonFiniteTime { index, time });
-            }
-            if index > 0 {
-                let previous = times[index - 1];
-                if time <= previous {
-                    return Err(CurveError::NotIncreasing {
-                        index,
-                        time,
-                        previous,
-                    });
-                }
-                if !(time - previous).is_finite() {
-                    return Err(CurveError::TimeSpanOverflow { index });
-                }
-            }
-        }
+        let times = KeyTimes::for_keys(times, keys.len())?;
         let uses_tangents = matches!(mode, VectorMode::Hermite | VectorMode::Bezier);
         for (index, key) in keys.iter().enumerate() {
             if !key.value.is_finite() {
@@ -539,7 +424,7 @@ impl<V: VectorValue> VectorCurve<V> {
         let segments = if n == 1 {
             vec![Segment::constant(values[0])]
         } else {
-            build_segments(mode, times, &values, keys)
+            build_segments(mode, &times, &values, keys)
         };
         if let Some(segment) = segments
             .iter()
@@ -549,7 +434,7 @@ impl<V: VectorValue> VectorCurve<V> {
         }
         Ok(Self {
             mode,
-            times: times.to_vec(),
+            times,
             values,
             segments,
         })

@@ -1,6 +1,7 @@
 //! Unit tests of `vector`.
 
 use super::*;
+use crate::interp::key_times::KeyTimeProblem;
 use proptest::prelude::*;
 
 fn keys<V: Copy>(values: &[V]) -> Vec<VectorKey<V>> {
@@ -36,15 +37,18 @@ fn pts() -> Vec<DVec3> {
 #[test]
 fn mode_names_round_trip() {
     for m in VectorMode::ALL {
-        assert_eq!(VectorMode::parse(m.name()), Ok(m));
+        assert_eq!(m.name().parse::<VectorMode>(), Ok(m));
         assert_eq!(m.to_string().parse::<VectorMode>(), Ok(m));
     }
     assert_eq!("catmull-rom".parse(), Ok(VectorMode::CatmullRom));
     for bad in ["Step", "catmull_rom", " linear", "b-spline", ""] {
-        let e = VectorMode::parse(bad).unwrap_err();
-        assert!(
-            e.to_string().contains("expected one of step, linear"),
-            "{e}"
+        let e = bad.parse::<VectorMode>().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "unknown vector interpolation \"{bad}\"; expected one of: step, linear, \
+                 catmull-rom, centripetal, hermite, bezier, bspline"
+            )
         );
     }
 }
@@ -474,42 +478,84 @@ fn locate_clamps_and_maps_key_times_to_segment_starts() {
     assert_eq!(c.sample_derivative(2.0), -0.5);
 }
 
+fn time_error(index: usize, problem: KeyTimeProblem) -> CurveError {
+    CurveError::Times(KeyTimeError::Key { index, problem })
+}
+
 #[test]
 fn bad_input_is_an_error_naming_the_key() {
     let v = keys(&[0.0, 1.0, 2.0]);
     let e = VectorCurve::<f64>::new(VectorMode::Linear, &[], &[]).unwrap_err();
-    assert_eq!(e, CurveError::NoKeys);
+    assert_eq!(e, CurveError::Times(KeyTimeError::NoKeys));
     let e = VectorCurve::new(VectorMode::Linear, &[0.0, 1.0], &v).unwrap_err();
-    assert_eq!(e, CurveError::LengthMismatch { times: 2, keys: 3 });
+    assert_eq!(
+        e,
+        CurveError::Times(KeyTimeError::CountMismatch { times: 2, keys: 3 })
+    );
     let e = VectorCurve::new(VectorMode::Linear, &[0.0, 1.0, 1.0], &v).unwrap_err();
     assert_eq!(
         e,
-        CurveError::NotIncreasing {
+        CurveError::Times(KeyTimeError::Key {
             index: 2,
-            time: 1.0,
-            previous: 1.0
-        }
+            problem: KeyTimeProblem::NotIncreasing {
+                time: 1.0,
+                previous: 1.0
+            }
+        })
     );
     assert!(
         e.to_string()
-            .starts_with("key 2: time 1 is not after the previous key's time 1"),
+            .starts_with("key 2: the key time t = 1 is not after the previous key's t = 1"),
         "{e}"
     );
     let e = VectorCurve::new(VectorMode::Linear, &[0.0, 2.0, 1.0], &v).unwrap_err();
-    assert!(matches!(e, CurveError::NotIncreasing { index: 2, .. }));
+    assert_eq!(
+        e,
+        time_error(
+            2,
+            KeyTimeProblem::NotIncreasing {
+                time: 1.0,
+                previous: 2.0
+            }
+        )
+    );
     let e = VectorCurve::new(VectorMode::Step, &[0.0, f64::NAN, 1.0], &v).unwrap_err();
     assert!(
-        matches!(e, CurveError::NonFiniteTime { index: 1, .. }),
+        matches!(
+            e,
+            CurveError::Times(KeyTimeError::Key {
+                index: 1,
+                problem: KeyTimeProblem::NotFinite { .. }
+            })
+        ),
         "{e}"
     );
     assert!(
-        e.to_string().contains("key 1: time NaN is not finite"),
+        e.to_string()
+            .contains("key 1: the key time t = NaN is not finite"),
         "{e}"
     );
     let e = VectorCurve::new(VectorMode::Step, &[0.0, 1.0, f64::INFINITY], &v).unwrap_err();
-    assert!(matches!(e, CurveError::NonFiniteTime { index: 2, .. }));
+    assert_eq!(
+        e,
+        time_error(
+            2,
+            KeyTimeProblem::NotFinite {
+                time: f64::INFINITY
+            }
+        )
+    );
     let e = VectorCurve::new(VectorMode::Linear, &[-1e308, 1e308], &keys(&[0.0, 1.0])).unwrap_err();
-    assert_eq!(e, CurveError::TimeSpanOverflow { index: 1 });
+    assert_eq!(
+        e,
+        time_error(
+            1,
+            KeyTimeProblem::StepOverflow {
+                time: 1e308,
+                previous: -1e308
+            }
+        )
+    );
     let bad = keys(&[DVec3::ZERO, DVec3::new(0.0, f64::NAN, 0.0)]);
     let e = VectorCurve::new(VectorMode::CatmullRom, &[0.0, 1.0], &bad).unwrap_err();
     assert!(matches!(e, CurveError::NonFiniteValue { index: 1, .. }));

@@ -120,10 +120,7 @@ fn value_path(base: &FieldPath, e: &ValueError) -> FieldPath {
                 return p.key("keys").index(*segment);
             }
             // Errors about a key's time point at its `t`.
-            ValueError::NonFiniteTime { .. }
-            | ValueError::KeyTimeOutOfRange { .. }
-            | ValueError::TimeNotIncreasing { .. }
-            | ValueError::KeysTooClose { .. }
+            ValueError::KeyTime(_)
                 if matches!(p.0.last(), Some(super::diagnostic::Segment::Index(_))) =>
             {
                 return p.key("t");

@@ -14,6 +14,7 @@ use super::{
     ValueError, Variables,
 };
 use crate::interp::euler::EulerSeq;
+use crate::interp::key_times::{KeyTimeLimits, KeyTimes};
 use crate::interp::rotation::{RotationError, mat_from_rows, quat_from_rotation_matrix};
 use crate::interp::rotation_curve::{self, Orientation, RotationCurve, RotationKey, RotationMode};
 use crate::interp::track::{Curve, Easing, Extrapolation, Track};
@@ -281,28 +282,14 @@ pub const MAX_KEY_TIME: f64 = 1e9;
 pub const MIN_KEY_SPACING: f64 = 1e-6;
 
 /// Key times: at least one, finite, within [`MAX_KEY_TIME`], strictly increasing, at least
-/// [`MIN_KEY_SPACING`] apart.
-fn check_times(times: &[f64]) -> Result<(), ValueError> {
-    if times.is_empty() {
-        return Err(ValueError::NoKeys);
-    }
-    for (index, &time) in times.iter().enumerate() {
-        if !time.is_finite() {
-            return Err(ValueError::NonFiniteTime { time }.at_key(index));
-        }
-        if time.abs() > MAX_KEY_TIME {
-            return Err(ValueError::KeyTimeOutOfRange { time }.at_key(index));
-        }
-        if index > 0 && time <= times[index - 1] {
-            let previous = times[index - 1];
-            return Err(ValueError::TimeNotIncreasing { time, previous }.at_key(index));
-        }
-        if index > 0 && time - times[index - 1] < MIN_KEY_SPACING {
-            let previous = times[index - 1];
-            return Err(ValueError::KeysTooClose { time, previous }.at_key(index));
-        }
-    }
-    Ok(())
+/// [`MIN_KEY_SPACING`] apart ([`KeyTimes::with_limits`]; a bad time is a
+/// [`ValueError::KeyTime`] about its key).
+fn key_times(times: &[f64]) -> Result<KeyTimes, ValueError> {
+    let limits = KeyTimeLimits {
+        max_abs: MAX_KEY_TIME,
+        min_spacing: MIN_KEY_SPACING,
+    };
+    Ok(KeyTimes::with_limits(times, limits)?)
 }
 
 /// Evaluates the curve at a few points of every segment: keys that are degenerate for the mode
@@ -397,10 +384,12 @@ fn vector_key<T: Written, V: Component>(
 }
 
 fn compile_track<T: Written, V: Component>(file: &TrackFile<T>) -> Result<Animated<V>, ValueError> {
-    let mode = VectorMode::parse(&file.interpolate)
+    let mode: VectorMode = file
+        .interpolate
+        .parse()
         .map_err(|e| ValueError::from(e).in_field("interpolate"))?;
     let times: Vec<f64> = file.keys.iter().map(|k| k.t).collect();
-    check_times(&times)?;
+    let times = key_times(&times)?;
     let keys: Vec<VectorKey<V>> = file
         .keys
         .iter()
@@ -419,6 +408,7 @@ fn compile_track<T: Written, V: Component>(file: &TrackFile<T>) -> Result<Animat
         vector::CurveError::MissingTangent { index, side } => {
             ValueError::MissingTangent { side }.at_key(index)
         }
+        vector::CurveError::Times(e) => e.into(),
         e => ValueError::VectorCurve(e),
     })?;
     probe(&curve, keys.len(), |v: &V| v.is_finite())?;
@@ -443,7 +433,7 @@ fn compile_rotation_track(file: &RotationTrackFile) -> Result<Track<RotationCurv
         None => EulerSeq::default(),
     };
     let times: Vec<f64> = file.keys.iter().map(|k| k.t).collect();
-    check_times(&times)?;
+    let times = key_times(&times)?;
     let any_matrix = mode == RotationMode::MatrixLerp;
     let keys: Vec<RotationKey> = file
         .keys
@@ -459,7 +449,7 @@ fn compile_rotation_track(file: &RotationTrackFile) -> Result<Track<RotationCurv
         rotation_curve::CurveError::BadKey { index, source } => {
             from_rotation_error(source).at_key(index)
         }
-        rotation_curve::CurveError::NoKeys => ValueError::NoKeys,
+        rotation_curve::CurveError::Times(e) => e.into(),
         e => ValueError::RotationCurve(e),
     })?;
     probe(&curve, keys.len(), |o: &Orientation| match o {

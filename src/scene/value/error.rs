@@ -4,9 +4,11 @@ use thiserror::Error;
 
 use crate::interp::euler::EulerError;
 use crate::interp::expr::FormulaError;
-use crate::interp::rotation_curve::{self, UnknownMode};
-use crate::interp::track::{TrackError, UnknownName};
-use crate::interp::vector::{self, ParseVectorModeError, TangentSide};
+pub(super) use crate::interp::key_times::Num;
+use crate::interp::key_times::{KeyTimeError, KeyTimeProblem};
+use crate::interp::named::UnknownName;
+use crate::interp::rotation_curve;
+use crate::interp::vector::{self, TangentSide};
 
 /// Why an animated value could not be compiled, or a sample could not be taken.
 ///
@@ -33,13 +35,8 @@ pub enum ValueError {
     },
 
     // ---- names ----
-    /// `interpolate` of a scalar or vector track is not a vector mode.
-    #[error(transparent)]
-    UnknownVectorMode(#[from] ParseVectorModeError),
-    /// `interpolate` of a rotation track is not a rotation mode.
-    #[error(transparent)]
-    UnknownRotationMode(#[from] UnknownMode),
-    /// An unknown `easing` or `extrapolate` name.
+    /// An unknown `interpolate` (vector or rotation mode), `easing` or `extrapolate` name; its
+    /// `what` says which, its message lists the allowed names.
     #[error(transparent)]
     UnknownName(#[from] UnknownName),
     /// An `order` that is not one of the 24 Euler sequences.
@@ -56,33 +53,11 @@ pub enum ValueError {
     /// `keys = []`.
     #[error("a track needs at least one key; `keys` is empty")]
     NoKeys,
-    /// A key time is NaN or infinite.
-    #[error("the key time t = {} is not finite", Num(*.time))]
-    NonFiniteTime { time: f64 },
-    /// A key time beyond [`MAX_KEY_TIME`](super::MAX_KEY_TIME) seconds from zero.
-    #[error(
-        "the key time t = {} is beyond the limit of ±{} s",
-        Num(*.time),
-        Num(super::MAX_KEY_TIME)
-    )]
-    KeyTimeOutOfRange { time: f64 },
-    /// A key time is not after the previous key's.
-    #[error(
-        "the key time t = {} is not after the previous key's t = {} \
-         (key times must increase strictly)",
-        Num(*.time),
-        Num(*.previous)
-    )]
-    TimeNotIncreasing { time: f64, previous: f64 },
-    /// A key time too close to the previous key's.
-    #[error(
-        "the key time t = {} is only {} s after the previous key's; keys must be at least {} s \
-         apart (for a jump, use `step`)",
-        Num(*.time),
-        Num(*.time - *.previous),
-        Num(super::MIN_KEY_SPACING)
-    )]
-    KeysTooClose { time: f64, previous: f64 },
+    /// A key's time is unusable (not finite, beyond [`MAX_KEY_TIME`](super::MAX_KEY_TIME),
+    /// not after the previous key's or closer to it than
+    /// [`MIN_KEY_SPACING`](super::MIN_KEY_SPACING)): wrapped in [`ValueError::Key`].
+    #[error(transparent)]
+    KeyTime(KeyTimeProblem),
     /// The curve through the keys is not finite on a segment: keys degenerate for the mode.
     #[error(
         "between key {segment} and key {next} the curve is not finite: the keys are degenerate \
@@ -207,22 +182,19 @@ pub enum ValueError {
     /// A rotation curve could not be built.
     #[error(transparent)]
     RotationCurve(#[from] rotation_curve::CurveError),
-    /// A track could not be built.
+    /// Key times that are not one per key (a bug of the caller: the loader reads them from the
+    /// keys).
     #[error(transparent)]
-    Track(#[from] TrackError),
+    KeyTimes(KeyTimeError),
 }
 
-/// A number for messages: as Rust's `Display` writes it (`2`, `0.25`), but with an exponent
-/// when it is very large or very small (`1e300`, not three hundred digits).
-pub(super) struct Num(pub(super) f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let a = self.0.abs();
-        if a.is_finite() && a != 0.0 && !(1e-5..1e7).contains(&a) {
-            write!(f, "{:e}", self.0)
-        } else {
-            write!(f, "{}", self.0)
+/// No keys is [`ValueError::NoKeys`]; a bad time is [`ValueError::KeyTime`] about its key.
+impl From<KeyTimeError> for ValueError {
+    fn from(e: KeyTimeError) -> Self {
+        match e {
+            KeyTimeError::NoKeys => ValueError::NoKeys,
+            KeyTimeError::Key { index, problem } => ValueError::KeyTime(problem).at_key(index),
+            e @ KeyTimeError::CountMismatch { .. } => ValueError::KeyTimes(e),
         }
     }
 }

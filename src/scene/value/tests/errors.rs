@@ -1,6 +1,8 @@
 //! Every error class of compiling and sampling, and of reading the TOML forms.
 
 use super::*;
+use crate::interp::key_times::KeyTimeProblem;
+use crate::interp::named::UnknownName;
 use crate::interp::vector::TangentSide;
 
 fn vars() -> Variables {
@@ -48,11 +50,17 @@ fn contains(message: &str, parts: &[&str]) {
 fn unknown_vector_interpolation_lists_the_modes() {
     let e = vec3_err(r#"{ interpolate = "slerp", keys = [ { t = 0, value = [0, 0, 0] } ] }"#);
     assert_eq!(e.fields(), ["interpolate"]);
-    assert!(matches!(e.innermost(), ValueError::UnknownVectorMode(_)));
+    assert!(matches!(
+        e.innermost(),
+        ValueError::UnknownName(UnknownName {
+            what: "vector interpolation",
+            ..
+        })
+    ));
     contains(
         &e.to_string(),
         &[
-            "`slerp`",
+            "interpolate: unknown vector interpolation \"slerp\"",
             "step, linear, catmull-rom, centripetal, hermite, bezier, bspline",
         ],
     );
@@ -65,7 +73,13 @@ fn unknown_rotation_interpolation_lists_the_modes() {
     let e = rotation_err(
         r#"{ interpolate = "linear", keys = [ { t = 0, quat_wxyz = [1, 0, 0, 0] } ] }"#,
     );
-    assert!(matches!(e.innermost(), ValueError::UnknownRotationMode(_)));
+    assert!(matches!(
+        e.innermost(),
+        ValueError::UnknownName(UnknownName {
+            what: "rotation interpolation",
+            ..
+        })
+    ));
     contains(
         &e.to_string(),
         &[
@@ -128,10 +142,10 @@ fn key_times_must_be_finite_and_increasing() {
     assert_eq!(e.key_index(), Some(2));
     assert_eq!(
         e.innermost(),
-        &ValueError::TimeNotIncreasing {
+        &ValueError::KeyTime(KeyTimeProblem::NotIncreasing {
             time: 1.5,
             previous: 2.0
-        }
+        })
     );
     contains(
         &e.to_string(),
@@ -146,7 +160,10 @@ fn key_times_must_be_finite_and_increasing() {
         r#"{ interpolate = "slerp", keys = [ { t = nan, quat_wxyz = [1, 0, 0, 0] } ] }"#,
     );
     assert_eq!(e.key_index(), Some(0));
-    assert!(matches!(e.innermost(), ValueError::NonFiniteTime { .. }));
+    assert!(matches!(
+        e.innermost(),
+        ValueError::KeyTime(KeyTimeProblem::NotFinite { .. })
+    ));
     let e = scalar_err(
         r#"{ interpolate = "linear", keys = [ { t = 0, value = 0 }, { t = inf, value = 1 } ] }"#,
     );
@@ -157,7 +174,13 @@ fn key_times_must_be_finite_and_increasing() {
         r#"{ interpolate = "linear", keys = [ { t = 0, value = 0 }, { t = 1e10, value = 1 } ] }"#,
     );
     assert_eq!(e.key_index(), Some(1));
-    assert_eq!(e.innermost(), &ValueError::KeyTimeOutOfRange { time: 1e10 });
+    assert_eq!(
+        e.innermost(),
+        &ValueError::KeyTime(KeyTimeProblem::OutOfRange {
+            time: 1e10,
+            limit: 1e9
+        })
+    );
     contains(&e.to_string(), &["t = 1e10 is beyond the limit of ±1e9 s"]);
     scalar(
         r#"{ interpolate = "linear", extrapolate = "ping-pong", keys = [ { t = -1e9, value = 0 }, { t = 1e9, value = 1 } ] }"#,
@@ -623,7 +646,10 @@ fn huge_key_spans_are_refused_before_ping_pong_overflows() {
     );
     assert_eq!(
         e.innermost(),
-        &ValueError::KeyTimeOutOfRange { time: 1e308 }
+        &ValueError::KeyTime(KeyTimeProblem::OutOfRange {
+            time: 1e308,
+            limit: 1e9
+        })
     );
 }
 
@@ -634,7 +660,10 @@ fn keys_closer_than_the_minimum_spacing() {
              { t = 1e-320, quat_wxyz = [0, 0, -131.7, 0] }, { t = 4.01, quat_wxyz = [0, 0, 0, 181] } ] }"#,
     );
     assert_eq!(e.key_index(), Some(1));
-    assert!(matches!(e.innermost(), ValueError::KeysTooClose { .. }));
+    assert!(matches!(
+        e.innermost(),
+        ValueError::KeyTime(KeyTimeProblem::TooClose { .. })
+    ));
     contains(
         &e.to_string(),
         &["key 1:", "at least 1e-6 s apart", "`step`"],
