@@ -69,6 +69,25 @@ pub struct Integrator<'a> {
 const DIMS_PER_DEPTH: u32 = 64;
 const FIRST_BOUNCE_DIM: u32 = 8;
 
+/// One camera sample's path: where its random numbers come from (the pixel's key and the
+/// sample's index) and the counters its rays add to. The renderer makes one per sample; every bounce of the path shares it.
+pub struct PathState<'a> {
+    pub key: &'a SampleKey,
+    pub sample: u32,
+    /// Intersection work, summed over the pixel's samples (the cost AOV).
+    pub cost: &'a mut Cost,
+    /// Rays traced, by kind.
+    pub counts: &'a mut RayCounts,
+}
+
+/// The surface a ray hit: the hit, the world point, its material and albedo there.
+struct Surface<'a> {
+    hit: &'a Hit,
+    p: Vec3A,
+    material: &'a Material,
+    albedo: Vec3,
+}
+
 impl Integrator<'_> {
     /// The hit shape's own estimate of how open its surface is at the hit (the Julia set's
     /// distance-estimated occlusion; 1 for every other shape), asked in object space with the
@@ -85,34 +104,27 @@ impl Integrator<'_> {
         shape.ambient_occlusion(hit.object_point, normal)
     }
 
-    /// Radiance along a primary ray; `first` receives the first hit (for the AOVs) and
-    /// `hit_something` whether anything was hit (alpha).
+    /// Radiance along a primary ray; `first` receives the first hit (for the AOVs), `None` when
+    /// nothing was hit (alpha).
     #[inline]
     pub fn primary(
         &self,
         ray: &Ray,
-        key: &SampleKey,
-        sample: u32,
-        cost: &mut Cost,
-        counts: &mut RayCounts,
+        path: &mut PathState<'_>,
         first: &mut Option<FirstHit>,
     ) -> Vec3 {
-        counts.primary += 1;
-        self.radiance(ray, 0, key, sample, cost, counts, Some(first))
+        path.counts.primary += 1;
+        self.radiance(ray, 0, path, Some(first))
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn radiance(
         &self,
         ray: &Ray,
         depth: u32,
-        key: &SampleKey,
-        sample: u32,
-        cost: &mut Cost,
-        counts: &mut RayCounts,
+        path: &mut PathState<'_>,
         first: Option<&mut Option<FirstHit>>,
     ) -> Vec3 {
-        let Some(hit) = self.accel.closest_hit(ray, 0.0, f32::INFINITY, cost) else {
+        let Some(hit) = self.accel.closest_hit(ray, 0.0, f32::INFINITY, path.cost) else {
             return self.frame.background;
         };
         let inst = &self.frame.instances[hit.instance as usize];
@@ -127,25 +139,30 @@ impl Integrator<'_> {
                 instance: hit.instance,
             });
         }
-        self.shade(
-            ray, &hit, p, material, albedo, depth, key, sample, cost, counts,
-        )
+        let surface = Surface {
+            hit: &hit,
+            p,
+            material,
+            albedo,
+        };
+        self.shade(ray, &surface, depth, path)
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
         ray: &Ray,
-        hit: &Hit,
-        p: Vec3A,
-        material: &Material,
-        albedo: Vec3,
+        surface: &Surface<'_>,
         depth: u32,
-        key: &SampleKey,
-        sample: u32,
-        cost: &mut Cost,
-        counts: &mut RayCounts,
+        path: &mut PathState<'_>,
     ) -> Vec3 {
+        let Surface {
+            hit,
+            p,
+            material,
+            albedo,
+        } = *surface;
+        let key = path.key;
+        let sample = path.sample;
         let d = ray.dir.normalize();
         let n = hit.normal;
         // The side of the surface the ray arrives on.
@@ -170,14 +187,14 @@ impl Integrator<'_> {
                 if cos <= 0.0 {
                     continue;
                 }
-                counts.shadow += 1;
+                path.counts.shadow += 1;
                 let shadow = Ray::new(origin, s.wi);
                 let t_max = if s.distance.is_finite() {
                     s.distance * (1.0 - 1e-4)
                 } else {
                     f32::INFINITY
                 };
-                if self.accel.occluded(&shadow, 0.0, t_max, cost) {
+                if self.accel.occluded(&shadow, 0.0, t_max, path.cost) {
                     continue;
                 }
                 let e = s.irradiance * cos;
@@ -203,11 +220,13 @@ impl Integrator<'_> {
                             let phi = std::f32::consts::TAU * u.y;
                             let z = (1.0 - u.x).max(0.0).sqrt();
                             let w = t1 * (r * phi.cos()) + t2 * (r * phi.sin()) + facing * z;
-                            counts.shadow += 1;
-                            if !self
-                                .accel
-                                .occluded(&Ray::new(origin, w), 0.0, ao.distance, cost)
-                            {
+                            path.counts.shadow += 1;
+                            if !self.accel.occluded(
+                                &Ray::new(origin, w),
+                                0.0,
+                                ao.distance,
+                                path.cost,
+                            ) {
                                 open += 1;
                             }
                         }
@@ -222,16 +241,8 @@ impl Integrator<'_> {
 
         if depth < self.settings.max_depth {
             let mut trace = |origin: Vec3A, dir: Vec3A| {
-                counts.secondary += 1;
-                self.radiance(
-                    &Ray::new(origin, dir),
-                    depth + 1,
-                    key,
-                    sample,
-                    cost,
-                    counts,
-                    None,
-                )
+                path.counts.secondary += 1;
+                self.radiance(&Ray::new(origin, dir), depth + 1, path, None)
             };
             if material.mirror > 0.0 {
                 let l = trace(offset_origin(p, facing), reflect(d, facing));
@@ -328,10 +339,12 @@ mod tests {
             let mut first = None;
             let color = integrator.primary(
                 &ray,
-                &key,
-                0,
-                &mut Cost::default(),
-                &mut RayCounts::default(),
+                &mut PathState {
+                    key: &key,
+                    sample: 0,
+                    cost: &mut Cost::default(),
+                    counts: &mut RayCounts::default(),
+                },
                 &mut first,
             );
             let Some(hit) = accel.closest_hit(&ray, 0.0, f32::INFINITY, &mut Cost::default())
@@ -356,10 +369,12 @@ mod tests {
         let ray = Ray::new(Vec3A::new(0.0, 6.0, 6.0), Vec3A::new(0.0, 0.0, -1.0));
         let color = integrator.primary(
             &ray,
-            &key,
-            0,
-            &mut Cost::default(),
-            &mut RayCounts::default(),
+            &mut PathState {
+                key: &key,
+                sample: 0,
+                cost: &mut Cost::default(),
+                counts: &mut RayCounts::default(),
+            },
             &mut None,
         );
         assert!(

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::film::Film;
 use super::frame::{Filter, Frame, RenderError, RenderSettings};
-use super::integrator::{FirstHit, Integrator, RayCounts};
+use super::integrator::{FirstHit, Integrator, PathState, RayCounts};
 use super::sampler::SampleKey;
 use crate::geometry::accel::Accel;
 use crate::geometry::shape::{Cost, Shape};
@@ -151,7 +151,13 @@ pub fn render_cancellable(
                 let lens = key.stratified2(s, n, 3);
                 let ray = frame.camera.ray(ndc, lens);
                 let mut first: Option<FirstHit> = None;
-                let l = integrator.primary(&ray, &key, s, &mut cost, &mut counts, &mut first);
+                let mut path = PathState {
+                    key: &key,
+                    sample: s,
+                    cost: &mut cost,
+                    counts: &mut counts,
+                };
+                let l = integrator.primary(&ray, &mut path, &mut first);
                 if first.is_some() || !settings.transparent_background {
                     sum += l;
                     opaque += 1;
