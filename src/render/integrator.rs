@@ -11,6 +11,7 @@
 
 use glam::{Vec2, Vec3, Vec3A};
 
+use super::dims;
 use super::frame::{Frame, RenderSettings};
 use super::light::orthonormal_basis;
 use super::material::{Material, fresnel_dielectric, reflect, refract};
@@ -63,14 +64,9 @@ pub struct Integrator<'a> {
     pub settings: &'a RenderSettings,
 }
 
-/// Random dimensions: 0–5 pixel and lens (the renderer's); then per depth a block of 64: two per
-/// area light from the block's start (up to 20 lights before they share dimensions with AO), and
-/// ambient occlusion from offset 40.
-const DIMS_PER_DEPTH: u32 = 64;
-const FIRST_BOUNCE_DIM: u32 = 8;
-
 /// One camera sample's path: where its random numbers come from (the pixel's key and the
-/// sample's index) and the counters its rays add to. The renderer makes one per sample; every bounce of the path shares it.
+/// sample's index; [`dims`] says which dimension each decision reads) and the counters its rays
+/// add to. The renderer makes one per sample; every bounce of the path shares it.
 pub struct PathState<'a> {
     pub key: &'a SampleKey,
     pub sample: u32,
@@ -168,7 +164,6 @@ impl Integrator<'_> {
         // The side of the surface the ray arrives on.
         let facing = if n.dot(d) > 0.0 { -n } else { n };
         let mut color = material.emission;
-        let dim0 = FIRST_BOUNCE_DIM + depth * DIMS_PER_DEPTH;
 
         let weight = material.surface_weight();
         if weight > 0.0 {
@@ -176,7 +171,7 @@ impl Integrator<'_> {
             let mut direct = Vec3::ZERO;
             for (li, light) in self.frame.lights.iter().enumerate() {
                 let u = if light.is_area() {
-                    key.uniform2(sample, dim0 + 2 * li as u32)
+                    key.uniform2(sample, dims::light(depth, li as u32))
                 } else {
                     Vec2::ZERO
                 };
@@ -213,7 +208,7 @@ impl Integrator<'_> {
                         let mut open = 0u32;
                         let (t1, t2) = orthonormal_basis(facing);
                         for k in 0..ao.samples {
-                            let u = key.uniform2(sample, dim0 + 40 + 2 * (k % 12));
+                            let u = key.uniform2(sample, dims::ambient_occlusion(depth, k));
                             let u = Vec2::new((u.x + k as f32) / ao.samples as f32, u.y);
                             // Cosine-weighted hemisphere (Malley's method).
                             let r = u.x.sqrt();

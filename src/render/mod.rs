@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod demo;
+pub mod dims;
 pub mod film;
 pub mod frame;
 pub mod integrator;
