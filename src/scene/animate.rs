@@ -14,7 +14,7 @@ mod caption;
 
 use std::borrow::Cow;
 
-use glam::{Affine3A, DAffine3, DMat3, DQuat, DVec3, Mat3A, Vec3, Vec3A};
+use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
 
 use super::aim::aim_rotation;
 use super::value::{Animated, AnimatedScalar, AnimatedVec3, Component, ValueError};
@@ -76,7 +76,7 @@ impl Scene {
     /// [`Scene::at`] for an image of another aspect ratio (width / height) than the scene's
     /// own resolution, as `render --resolution` asks.
     pub fn at_aspect(&self, frame: u64, aspect: f32) -> Result<Frame, SceneError> {
-        let now = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
+        let now = self.instant_at(frame)?;
         let placed = self.place_all(&now, frame)?;
         let mut instances = Vec::with_capacity(self.objects.len());
         for (i, o) in self.objects.iter().enumerate() {
@@ -84,7 +84,7 @@ impl Scene {
             if !o.visible {
                 continue;
             }
-            let affine = to_f32(&placed[i].world);
+            let affine = placed[i].world.as_affine3a();
             let inst = Instance::new(shape, o.material, affine).map_err(|e| {
                 self.eval_error(&o.path, frame, &now, format!("object \"{}\": {e}", o.name))
             })?;
@@ -199,7 +199,7 @@ impl Scene {
         if self.julia.is_empty() {
             return Ok(Cow::Borrowed(&self.shapes));
         }
-        let now = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
+        let now = self.instant_at(frame)?;
         let mut shapes = self.shapes.clone();
         for j in &self.julia {
             let c = self.sample(&j.c, &now, frame, &j.path.key("c_wxyz"), "julia `c_wxyz`")?;
@@ -259,7 +259,7 @@ impl Scene {
     /// Every object's `world_from_object` at frame `frame`, in f64 and file order, with its
     /// rotation where it is one (see [`ObjectPose::rotation`]).
     pub fn poses(&self, frame: u64) -> Result<Vec<ObjectPose>, SceneError> {
-        let now = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
+        let now = self.instant_at(frame)?;
         let placed = self.place_all(&now, frame)?;
         Ok(self
             .objects
@@ -274,6 +274,12 @@ impl Scene {
     }
 
     // ---- sampling ----
+
+    /// The instant of frame `frame`: at [`Scene::time_of`]`(frame)` seconds, with the variables
+    /// sampled there.
+    fn instant_at(&self, frame: u64) -> Result<Instant, SceneError> {
+        self.instant(self.time_of(frame), frame as f64, frame)
+    }
 
     fn instant(&self, t: f64, frame_f: f64, frame: u64) -> Result<Instant, SceneError> {
         let mut now = Instant {
@@ -704,18 +710,6 @@ fn place_point(world: Option<DAffine3>, p: DVec3) -> DVec3 {
 
 fn to_vec3(v: DVec3) -> Vec3 {
     v.as_vec3()
-}
-
-fn to_f32(a: &DAffine3) -> Affine3A {
-    let m = a.matrix3;
-    Affine3A {
-        matrix3: Mat3A::from_cols(
-            Vec3A::from(m.x_axis.as_vec3()),
-            Vec3A::from(m.y_axis.as_vec3()),
-            Vec3A::from(m.z_axis.as_vec3()),
-        ),
-        translation: Vec3A::from(a.translation.as_vec3()),
-    }
 }
 
 /// Whether `m`'s columns are orthogonal and of one length (a rotation times a uniform scale,
