@@ -2,6 +2,7 @@
 //! film (ARCHITECTURE.md, layer 2). It reads a frame and writes a film; it never reads files.
 
 pub mod camera;
+pub mod dims;
 pub mod film;
 pub mod frame;
 pub mod integrator;
