@@ -30,6 +30,7 @@
 //! anything beyond is a [`TextError`], never a panic or an unbounded allocation. Rendering is
 //! deterministic (no threads, no caches, no time).
 
+use crate::interp::named::named_enum;
 use std::sync::OnceLock;
 
 use ab_glyph::{Font as _, FontArc, Glyph, GlyphId, PxScale, ScaleFont, point};
@@ -373,20 +374,22 @@ impl Align {
     }
 }
 
-/// A point of a box that is put on a given position: its corners, the middles of its sides,
-/// its centre.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Anchor {
-    #[default]
-    TopLeft,
-    Top,
-    TopRight,
-    Left,
-    Center,
-    Right,
-    BottomLeft,
-    Bottom,
-    BottomRight,
+named_enum! {
+    /// A point of a box that is put on a given position: its corners, the middles of its
+    /// sides, its centre. Named as scene files name them (`anchor = "top-left"`).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Anchor("anchor") {
+        #[default]
+        TopLeft = "top-left",
+        Top = "top",
+        TopRight = "top-right",
+        Left = "left",
+        Center = "center",
+        Right = "right",
+        BottomLeft = "bottom-left",
+        Bottom = "bottom",
+        BottomRight = "bottom-right",
+    }
 }
 
 impl Anchor {

@@ -485,8 +485,9 @@ impl Scene {
                 (position, forward, up)
             }
             None => {
-                let (forward, up) = self.aim_camera(c, parent, position, up, placed, now, frame)?;
-                (position, forward, up)
+                let (forward, turned_up) =
+                    self.aim_camera(c, parent, position, placed, now, frame)?;
+                (position, forward, turned_up.unwrap_or(up))
             }
         };
         let projection = match &c.projection {
@@ -532,18 +533,17 @@ impl Scene {
             .map_err(|e| self.eval_error(&p, frame, now, format!("camera: {e}")))
     }
 
-    /// Where a camera that is not on an orbit looks: its aim or its rotation (forward, up).
-    #[allow(clippy::too_many_arguments)]
+    /// Where a camera that is not on an orbit looks: its forward direction, and the up vector
+    /// its rotation turns (`None` for an aim, which keeps the camera's own `up`).
     fn aim_camera(
         &self,
         c: &CameraSpec,
         parent: DAffine3,
         position: DVec3,
-        up: DVec3,
         placed: &[Placed],
         now: &Instant,
         frame: u64,
-    ) -> Result<(DVec3, DVec3), SceneError> {
+    ) -> Result<(DVec3, Option<DVec3>), SceneError> {
         let p = FieldPath::root().key("camera");
         let what = "camera";
         Ok(match &c.rotate {
@@ -558,14 +558,14 @@ impl Scene {
                             * self.velocity(&c.position, now, frame, &p.key("position"), what)?
                     }
                 };
-                (forward, up)
+                (forward, None)
             }
             RotationSpec::Rotation(r) => {
                 let m = parent.matrix3
                     * r.sample(now.t, now.frame, now.vars())
                         .map_err(|e| self.value_error(&p.key("rotate"), frame, now, what, e))?
                         .matrix();
-                (m * DVec3::NEG_Z, m * DVec3::Y)
+                (m * DVec3::NEG_Z, Some(m * DVec3::Y))
             }
         })
     }

@@ -176,35 +176,6 @@ pub(crate) struct CaptionSpec {
     pub frames: Option<[u64; 2]>,
 }
 
-/// Parses an anchor's name.
-pub(crate) fn parse_anchor(name: &str) -> Option<Anchor> {
-    Some(match name {
-        "top-left" => Anchor::TopLeft,
-        "top" => Anchor::Top,
-        "top-right" => Anchor::TopRight,
-        "left" => Anchor::Left,
-        "center" => Anchor::Center,
-        "right" => Anchor::Right,
-        "bottom-left" => Anchor::BottomLeft,
-        "bottom" => Anchor::Bottom,
-        "bottom-right" => Anchor::BottomRight,
-        _ => return None,
-    })
-}
-
-/// The anchors' names, for messages.
-pub(crate) const ANCHORS: [&str; 9] = [
-    "top-left",
-    "top",
-    "top-right",
-    "left",
-    "center",
-    "right",
-    "bottom-left",
-    "bottom",
-    "bottom-right",
-];
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,9 +225,9 @@ mod tests {
 
     #[test]
     fn every_anchor_name_parses() {
-        for name in ANCHORS {
-            assert!(parse_anchor(name).is_some(), "{name}");
+        for name in Anchor::NAMES {
+            assert_eq!(name.parse::<Anchor>().map(Anchor::name), Ok(name));
         }
-        assert_eq!(parse_anchor("middle"), None);
+        assert!("middle".parse::<Anchor>().is_err());
     }
 }

@@ -142,17 +142,7 @@ mod tests {
 
     #[test]
     fn anchors_round_trip_through_their_fractions() {
-        for a in [
-            Anchor::TopLeft,
-            Anchor::Top,
-            Anchor::TopRight,
-            Anchor::Left,
-            Anchor::Center,
-            Anchor::Right,
-            Anchor::BottomLeft,
-            Anchor::Bottom,
-            Anchor::BottomRight,
-        ] {
+        for a in Anchor::ALL {
             let (fx, fy) = a.fractions();
             assert_eq!(anchor_at(fx, fy), a);
         }

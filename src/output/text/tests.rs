@@ -134,17 +134,7 @@ fn centring_puts_the_ink_centre_on_the_anchor() {
 #[test]
 fn every_anchor_lands_the_box_on_the_point() {
     let r = render("Euler", TextStyle::new(18.0).with_outline(2.0));
-    for anchor in [
-        Anchor::TopLeft,
-        Anchor::Top,
-        Anchor::TopRight,
-        Anchor::Left,
-        Anchor::Center,
-        Anchor::Right,
-        Anchor::BottomLeft,
-        Anchor::Bottom,
-        Anchor::BottomRight,
-    ] {
+    for anchor in Anchor::ALL {
         let (fx, fy) = anchor.fractions();
         let pos = r.place((40.0, 30.0), anchor);
         let bx = (pos.0 - r.left) as f32 + fx * r.layout.width;

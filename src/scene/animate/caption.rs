@@ -28,7 +28,7 @@ impl Scene {
         if self.captions.is_empty() {
             return Ok(Vec::new());
         }
-        let now: Instant = self.instant(frame as f64 / self.settings.fps, frame as f64, frame)?;
+        let now: Instant = self.instant_at(frame)?;
         let placed = self.place_all(&now, frame)?;
         let mut out = Vec::with_capacity(self.captions.len());
         for (i, c) in self.captions.iter().enumerate() {

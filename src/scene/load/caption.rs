@@ -1,9 +1,8 @@
 //! Captions: their text templates, places, sizes and colours, checked and resolved by name.
 
 use super::*;
-use crate::scene::caption::{
-    ANCHORS, CaptionPlace, CaptionSpec, MAX_CAPTION_SIZE, Template, parse_anchor,
-};
+use crate::output::text::Anchor;
+use crate::scene::caption::{CaptionPlace, CaptionSpec, MAX_CAPTION_SIZE, Template};
 use crate::scene::file::CaptionFile;
 
 /// The longest caption text, in characters.
@@ -63,21 +62,21 @@ impl Loader<'_> {
             }
         };
         let anchor = match &c.anchor {
-            Some(name) => parse_anchor(name).ok_or_else(|| {
+            Some(name) => name.parse::<Anchor>().map_err(|_| {
                 self.error(
                     &p.key("anchor"),
                     format!(
                         "unknown anchor \"{name}\"{}; anchors are {}",
-                        did_you_mean(name, ANCHORS.iter().copied())
+                        did_you_mean(name, Anchor::NAMES.iter().copied())
                             .map(|m| format!(" (did you mean \"{m}\"?)"))
                             .unwrap_or_default(),
-                        ANCHORS.join(", ")
+                        Anchor::NAMES.join(", ")
                     ),
                 )
             })?,
             None => match place {
-                CaptionPlace::Object { .. } => crate::output::text::Anchor::Top,
-                CaptionPlace::At(_) => crate::output::text::Anchor::Center,
+                CaptionPlace::Object { .. } => Anchor::Top,
+                CaptionPlace::At(_) => Anchor::Center,
             },
         };
         let size = c.size.unwrap_or(0.05);
