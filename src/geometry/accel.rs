@@ -295,10 +295,10 @@ mod tests {
                     f32::INFINITY,
                     &mut Cost::default(),
                 );
-                if let Some(h) = h {
-                    if best.is_none_or(|(t, _)| h.t < t) {
-                        best = Some((h.t, i as u32));
-                    }
+                if let Some(h) = h
+                    && best.is_none_or(|(t, _)| h.t < t)
+                {
+                    best = Some((h.t, i as u32));
                 }
             }
             match (got, best) {

@@ -215,12 +215,12 @@ fn staleness(golden: &Path, scene: &Scene, settings: &RenderSettings) -> Option<
         why.push("the scene file changed since this golden was blessed".to_owned());
     }
     let now = settings_line(settings, scene.settings().exposure);
-    if let Some(then) = meta.get(SETTINGS_KEY) {
-        if then != now {
-            why.push(format!(
-                "the settings changed since blessing ({then} then, {now} now)"
-            ));
-        }
+    if let Some(then) = meta.get(SETTINGS_KEY)
+        && then != now
+    {
+        why.push(format!(
+            "the settings changed since blessing ({then} then, {now} now)"
+        ));
     }
     (!why.is_empty()).then(|| why.join("; "))
 }

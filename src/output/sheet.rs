@@ -285,22 +285,22 @@ pub fn compose(
 fn blank_sheet(layout: &SheetLayout, options: &SheetOptions) -> Result<RgbaImage, SheetError> {
     let [r, g, b] = options.background;
     let mut sheet = RgbaImage::from_pixel(layout.size.0, layout.size.1, Rgba([r, g, b, 255]));
-    if let Some(title) = options.title.as_deref() {
-        if layout.title_height > 0 {
-            let size = title_size(layout.columns * layout.tile.0);
-            let text = Font::builtin().render(title, &TextStyle::new(size).with_outline(1.0))?;
-            let at = (
-                (layout.gap + (size * 0.25) as u32) as f32,
-                (layout.gap + layout.title_height) as f32 / 2.0 + layout.gap as f32 / 2.0,
-            );
-            let pos = text.place(at, Anchor::Left);
-            text.draw_rgba8(
-                &mut sheet,
-                pos,
-                Rgba([235, 235, 235, 255]),
-                Rgba([0, 0, 0, 160]),
-            );
-        }
+    if let Some(title) = options.title.as_deref()
+        && layout.title_height > 0
+    {
+        let size = title_size(layout.columns * layout.tile.0);
+        let text = Font::builtin().render(title, &TextStyle::new(size).with_outline(1.0))?;
+        let at = (
+            (layout.gap + (size * 0.25) as u32) as f32,
+            (layout.gap + layout.title_height) as f32 / 2.0 + layout.gap as f32 / 2.0,
+        );
+        let pos = text.place(at, Anchor::Left);
+        text.draw_rgba8(
+            &mut sheet,
+            pos,
+            Rgba([235, 235, 235, 255]),
+            Rgba([0, 0, 0, 160]),
+        );
     }
     Ok(sheet)
 }

@@ -210,10 +210,10 @@ impl RenderSettings {
         if self.max_depth > MAX_DEPTH {
             return Err(RenderError::BadDepth(self.max_depth));
         }
-        if let Filter::Tent { radius } = self.filter {
-            if !(radius > 0.0 && radius.is_finite()) {
-                return Err(RenderError::BadFilter);
-            }
+        if let Filter::Tent { radius } = self.filter
+            && !(radius > 0.0 && radius.is_finite())
+        {
+            return Err(RenderError::BadFilter);
         }
         if let Some(ao) = self.ambient_occlusion {
             let samples_ok = (1..=MAX_AO_SAMPLES).contains(&ao.samples);

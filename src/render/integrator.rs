@@ -253,10 +253,10 @@ impl Integrator<'_> {
                 };
                 let f = fresnel_dielectric(-d.dot(facing), eta);
                 let mut l = trace(offset_origin(p, facing), reflect(d, facing)) * f;
-                if f < 1.0 {
-                    if let Some(t) = refract(d, facing, eta) {
-                        l += trace(offset_origin(p, -facing), t) * (1.0 - f);
-                    }
+                if f < 1.0
+                    && let Some(t) = refract(d, facing, eta)
+                {
+                    l += trace(offset_origin(p, -facing), t) * (1.0 - f);
                 }
                 color += l * material.transmission;
             }

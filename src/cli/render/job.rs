@@ -178,13 +178,13 @@ fn check_assembled(plan: &RenderPlan, formats: Formats) -> Result<(), CliError> 
             )));
         }
     }
-    if let Some(sheet) = &plan.sheet {
-        if extension(sheet) != "png" {
-            return Err(CliError::Usage(format!(
-                "--sheet {}: a contact sheet is written as .png",
-                sheet.display()
-            )));
-        }
+    if let Some(sheet) = &plan.sheet
+        && extension(sheet) != "png"
+    {
+        return Err(CliError::Usage(format!(
+            "--sheet {}: a contact sheet is written as .png",
+            sheet.display()
+        )));
     }
     Ok(())
 }

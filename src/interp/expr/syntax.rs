@@ -256,15 +256,13 @@ pub(super) fn check_structure(
                     let frame = stack
                         .pop()
                         .ok_or_else(|| syntax(tok.column, "unmatched `)`"))?;
-                    if let Some((name, true)) = frame.call {
-                        if frame.commas == 0 {
-                            return Err(syntax(
-                                tok.column,
-                                format!(
-                                    "`{name}` takes 2 arguments, found 1: write `{name}(a, b)`"
-                                ),
-                            ));
-                        }
+                    if let Some((name, true)) = frame.call
+                        && frame.commas == 0
+                    {
+                        return Err(syntax(
+                            tok.column,
+                            format!("`{name}` takes 2 arguments, found 1: write `{name}(a, b)`"),
+                        ));
                     }
                     close_of[frame.open] = i;
                 }

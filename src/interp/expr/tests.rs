@@ -695,11 +695,10 @@ proptest! {
         let (src, _) = render(&n);
         let g = Formula::parse(&src, &["t"]).map_err(|e| TestCaseError::fail(format!("{src}: {e}")))?;
         let got = g.eval(&[t]);
-        if let Some((want, bound)) = value(&n, t) {
-            if want.is_finite() && bound.is_finite() {
+        if let Some((want, bound)) = value(&n, t)
+            && want.is_finite() && bound.is_finite() {
                 // Both evaluations are within `bound` of the exact value.
                 prop_assert!((got - want).abs() <= 2.0 * bound + 1e-300, "{}: {} vs {} (bound {})", src, got, want, bound);
             }
-        }
     }
 }

@@ -32,10 +32,10 @@ impl Scene {
         let placed = self.place_all(&now, frame)?;
         let mut out = Vec::with_capacity(self.captions.len());
         for (i, c) in self.captions.iter().enumerate() {
-            if let Some([first, last]) = c.frames {
-                if frame < first || frame > last {
-                    continue;
-                }
+            if let Some([first, last]) = c.frames
+                && (frame < first || frame > last)
+            {
+                continue;
             }
             let at = match &c.place {
                 CaptionPlace::At(at) => *at,

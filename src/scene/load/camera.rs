@@ -84,13 +84,12 @@ impl Loader<'_> {
             target: AimSpec::AlongPath,
             ..
         } = &spec.rotate
+            && spec.position.is_constant()
         {
-            if spec.position.is_constant() {
-                return Err(self.error(
-                    &p.key("rotate"),
-                    "the camera is aimed along its path, but its `position` does not move",
-                ));
-            }
+            return Err(self.error(
+                &p.key("rotate"),
+                "the camera is aimed along its path, but its `position` does not move",
+            ));
         }
         spec.parent = match &c.parent {
             Some(name) => Some(self.resolve(name, names, &p.key("parent"), "object")?),
@@ -102,10 +101,10 @@ impl Loader<'_> {
     /// The camera's `up`, projection and lens, with the camera at the origin looking down −Z.
     fn camera_lens(&self, c: &CameraFile, vars: &Variables, p: &FieldPath) -> Result<CameraSpec> {
         let up = self.opt_vec3(&c.up, DVec3::Y, vars, &p.key("up"), "camera `up`")?;
-        if let Some(u) = up.as_constant() {
-            if u.length_squared() == 0.0 {
-                return Err(self.error(&p.key("up"), "the camera's up vector is zero"));
-            }
+        if let Some(u) = up.as_constant()
+            && u.length_squared() == 0.0
+        {
+            return Err(self.error(&p.key("up"), "the camera's up vector is zero"));
         }
         if c.fov_deg.is_some() && c.orthographic_height.is_some() {
             return Err(self.error(
@@ -130,15 +129,13 @@ impl Loader<'_> {
                     &p.key("fov_deg"),
                     "camera `fov_deg`",
                 )?;
-                if let Some(f) = fov.as_constant() {
-                    if !(f > 0.0 && f < 180.0) {
-                        return Err(self.error(
-                            &p.key("fov_deg"),
-                            format!(
-                                "the field of view must be between 0 and 180 degrees, found {f}"
-                            ),
-                        ));
-                    }
+                if let Some(f) = fov.as_constant()
+                    && !(f > 0.0 && f < 180.0)
+                {
+                    return Err(self.error(
+                        &p.key("fov_deg"),
+                        format!("the field of view must be between 0 and 180 degrees, found {f}"),
+                    ));
                 }
                 ProjectionSpec::Perspective { fov_deg: fov }
             }
@@ -190,13 +187,13 @@ impl Loader<'_> {
             )?),
         };
         let radius = self.scalar(&o.radius, vars, &p.key("radius"), "orbit `radius`")?;
-        if let Some(r) = radius.as_constant() {
-            if !(r > 0.0) {
-                return Err(self.error(
-                    &p.key("radius"),
-                    format!("the orbit's radius must be positive, found {r}"),
-                ));
-            }
+        if let Some(r) = radius.as_constant()
+            && !(r > 0.0)
+        {
+            return Err(self.error(
+                &p.key("radius"),
+                format!("the orbit's radius must be positive, found {r}"),
+            ));
         }
         let elevation_deg = self.opt_scalar(
             &o.elevation_deg,
@@ -205,16 +202,16 @@ impl Loader<'_> {
             &p.key("elevation_deg"),
             "orbit `elevation_deg`",
         )?;
-        if let Some(e) = elevation_deg.as_constant() {
-            if !(e > -90.0 && e < 90.0) {
-                return Err(self.error(
-                    &p.key("elevation_deg"),
-                    format!(
-                        "the orbit's elevation must be strictly between -90 and 90 degrees \
+        if let Some(e) = elevation_deg.as_constant()
+            && !(e > -90.0 && e < 90.0)
+        {
+            return Err(self.error(
+                &p.key("elevation_deg"),
+                format!(
+                    "the orbit's elevation must be strictly between -90 and 90 degrees \
                          (at ±90 the camera looks straight along the axis), found {e}"
-                    ),
-                ));
-            }
+                ),
+            ));
         }
         let finite = |v: Option<f64>, key: &str, default: f64| -> Result<f64> {
             match v {

@@ -96,13 +96,13 @@ impl Loader<'_> {
                 format!("a caption's colour is sRGB, each component 0 to 1; found {color:?}"),
             ));
         }
-        if let Some([first, last]) = c.frames {
-            if first > last {
-                return Err(self.error(
-                    &p.key("frames"),
-                    format!("the caption's frames [{first}, {last}] end before they begin"),
-                ));
-            }
+        if let Some([first, last]) = c.frames
+            && first > last
+        {
+            return Err(self.error(
+                &p.key("frames"),
+                format!("the caption's frames [{first}, {last}] end before they begin"),
+            ));
         }
         Ok(CaptionSpec {
             template,

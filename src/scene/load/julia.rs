@@ -66,15 +66,15 @@ impl Loader<'_> {
             let Some(r) = r else {
                 return Ok(AnimatedRotation::identity());
             };
-            if let RotationFile::Track(t) = r {
-                if t.interpolate == "matrix-lerp" {
-                    return Err(self.error(
+            if let RotationFile::Track(t) = r
+                && t.interpolate == "matrix-lerp"
+            {
+                return Err(self.error(
                         &sp.key(field).key("interpolate"),
                         format!(
                             "julia slice `{field}` must stay a rotation: matrix-lerp is not one between its keys"
                         ),
                     ));
-                }
             }
             match r.compile(vars).map_err(|e| {
                 self.value_error(&sp.key(field), &format!("julia slice `{field}`"), e)

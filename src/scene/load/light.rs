@@ -70,13 +70,13 @@ impl Loader<'_> {
             )
         };
         let non_negative = |a: &AnimatedVec3, field: &str| -> Result<()> {
-            if let Some(c) = a.as_constant() {
-                if c.min_element() < 0.0 {
-                    return Err(self.error(
-                        &p.key(field),
-                        format!("light `{field}` must not be negative, found {c}"),
-                    ));
-                }
+            if let Some(c) = a.as_constant()
+                && c.min_element() < 0.0
+            {
+                return Err(self.error(
+                    &p.key(field),
+                    format!("light `{field}` must not be negative, found {c}"),
+                ));
             }
             Ok(())
         };

@@ -103,16 +103,16 @@ impl Loader<'_> {
                 Some(self.vec3(v, vars, &p.key("scale"), &what("scale"))?)
             }
         };
-        if let Some(c) = scale.as_ref().and_then(|s| s.as_constant()) {
-            if c.x * c.y * c.z == 0.0 {
-                return Err(self.error(
-                    &p.key("scale"),
-                    format!(
-                        "object \"{}\": the scale {c} squashes the object flat (a zero component)",
-                        o.name
-                    ),
-                ));
-            }
+        if let Some(c) = scale.as_ref().and_then(|s| s.as_constant())
+            && c.x * c.y * c.z == 0.0
+        {
+            return Err(self.error(
+                &p.key("scale"),
+                format!(
+                    "object \"{}\": the scale {c} squashes the object flat (a zero component)",
+                    o.name
+                ),
+            ));
         }
         Ok(ObjectSpec {
             name: o.name.clone(),

@@ -314,10 +314,10 @@ fn vector_track() -> impl Strategy<Value = String> {
                             if let Some(a) = a {
                                 k += &format!(", in_tangent = {a}, out_tangent = {a}");
                             }
-                            if let (Some(b), Some(which)) = (b, which) {
-                                if !k.contains(which) {
-                                    k += &format!(", {which} = {b}");
-                                }
+                            if let (Some(b), Some(which)) = (b, which)
+                                && !k.contains(which)
+                            {
+                                k += &format!(", {which} = {b}");
                             }
                             k + " }"
                         })
