@@ -157,3 +157,91 @@ fn render_writes_the_built_in_scene_with_aovs_and_stats() {
     assert!(leftovers.is_empty());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The completion scripts come from the command line's own definition: bash accepts the
+/// script (`bash -n`), and every script names the commands and a command's flags.
+#[test]
+fn completions_are_scripts_that_name_the_commands_and_flags() {
+    let dir = std::env::temp_dir().join(format!("inbetween-cli-complete-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        let (code, out, err) = inbetween(&["completions", shell]);
+        assert_eq!(code, 0, "{shell}: {err}");
+        for word in ["render", "turntable", "golden", "skip-existing", "aov"] {
+            assert!(out.contains(word), "{shell}: no {word}");
+        }
+        if shell == "bash" {
+            let path = dir.join("inbetween.bash");
+            std::fs::write(&path, &out).unwrap();
+            let check = Command::new("bash").arg("-n").arg(&path).output();
+            if let Ok(check) = check {
+                assert!(
+                    check.status.success(),
+                    "bash -n: {}",
+                    String::from_utf8_lossy(&check.stderr)
+                );
+            }
+        }
+    }
+    let (code, _, err) = inbetween(&["completions", "tcsh"]);
+    assert_eq!(code, 2, "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The man page is roff that `man` renders (when `man` is installed), with a section for each
+/// command and its flags.
+#[test]
+fn the_man_page_renders_and_documents_every_command() {
+    let (code, page, err) = inbetween(&["man"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        page.starts_with(".ie") || page.starts_with(".TH"),
+        "{}",
+        &page[..80]
+    );
+    for section in [
+        "INBETWEEN RENDER",
+        "INBETWEEN GOLDEN CHECK",
+        "INBETWEEN TURNTABLE",
+    ] {
+        assert!(page.contains(section), "no section {section}");
+    }
+    // No text line that roff would take for a request.
+    for line in page.lines() {
+        if let Some(rest) = line.strip_prefix('.') {
+            let request = rest.split_whitespace().next().unwrap_or("");
+            assert!(
+                !request.is_empty()
+                    && request
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "\\\"'".contains(c)),
+                "not a roff request: {line}"
+            );
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("inbetween-cli-man-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("inbetween.1");
+    std::fs::write(&path, &page).unwrap();
+    let rendered = Command::new("man")
+        .args(["-l", "-P", "cat"])
+        .arg(&path)
+        .env("MANWIDTH", "100")
+        .env("LC_ALL", "C")
+        .output();
+    match rendered {
+        Ok(r) => {
+            assert!(
+                r.status.success(),
+                "man -l: {}",
+                String::from_utf8_lossy(&r.stderr)
+            );
+            let text = String::from_utf8_lossy(&r.stdout);
+            assert!(text.contains("--skip-existing"), "{text}");
+            assert!(text.contains("inbetween render"), "{text}");
+        }
+        // No man on this machine: the roff check above stands alone.
+        Err(e) => eprintln!("man not run: {e}"),
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

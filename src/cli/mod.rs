@@ -14,6 +14,7 @@ use thiserror::Error;
 pub mod args;
 pub mod check;
 pub mod compare;
+pub mod docs;
 pub mod golden;
 pub mod interp;
 pub mod plot;
@@ -81,6 +82,12 @@ pub enum Command {
     ///
     /// Without --key, the lecture's example: identity at t = 0 to 120° about (1, 1, 1) at t = 4.
     Interp(interp::InterpArgs),
+    /// Print a shell completion script: bash, zsh, fish, powershell or elvish.
+    ///
+    /// For example `inbetween completions bash > ~/.local/share/bash-completion/completions/inbetween`.
+    Completions(docs::CompletionsArgs),
+    /// Print the man page (roff): `inbetween man > inbetween.1`, then `man -l inbetween.1`.
+    Man,
 }
 
 impl Command {
@@ -110,6 +117,8 @@ impl Command {
                 buffered(out, |w| compare::compare(&plan, w))
             }
             Command::Interp(a) => interp(&a.plan()?, out),
+            Command::Completions(a) => docs::completions(&a, out),
+            Command::Man => buffered(out, docs::man),
         }
     }
 }
