@@ -8,7 +8,7 @@ use rayon::ThreadPool;
 use super::CliError;
 use crate::output::image::srgb_decode;
 use crate::pipeline::Formats;
-use crate::render::frame::Aovs;
+use crate::render::frame::Aov;
 
 /// The flags of every command that renders a sequence (`render`, `turntable`).
 #[derive(Debug, Clone, Copy, clap::Args)]
@@ -71,39 +71,9 @@ pub fn formats(list: &[FileFormat]) -> Option<Formats> {
     })
 }
 
-/// An AOV layer's name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Aov {
-    Normal,
-    Depth,
-    Albedo,
-    Object,
-    Cost,
-}
-
-/// Parses `normal`, `depth`, `albedo`, `object` or `cost`.
+/// Parses an AOV's name: `normal`, `depth`, `albedo`, `object` or `cost`.
 pub fn parse_aov(s: &str) -> Result<Aov, String> {
-    match s.trim() {
-        "normal" => Ok(Aov::Normal),
-        "depth" => Ok(Aov::Depth),
-        "albedo" => Ok(Aov::Albedo),
-        "object" => Ok(Aov::Object),
-        "cost" => Ok(Aov::Cost),
-        other => Err(format!(
-            "unknown AOV \"{other}\"; expected normal, depth, albedo, object or cost"
-        )),
-    }
-}
-
-/// The layers of an `--aov` list.
-pub fn aovs(list: &[Aov]) -> Aovs {
-    Aovs {
-        normal: list.contains(&Aov::Normal),
-        depth: list.contains(&Aov::Depth),
-        albedo: list.contains(&Aov::Albedo),
-        object: list.contains(&Aov::Object),
-        cost: list.contains(&Aov::Cost),
-    }
+    s.trim().parse::<Aov>().map_err(|e| e.to_string())
 }
 
 /// A colour given on the command line: `#rrggbb` or `rrggbb` (sRGB codes, as colour pickers

@@ -62,19 +62,11 @@ impl Overrides {
             height = (height / 4).max(1);
             samples = 1;
         }
-        let a = self.aovs;
-        let b = base.aovs;
         let settings = RenderSettings {
             width,
             height,
             samples,
-            aovs: Aovs {
-                normal: a.normal || b.normal,
-                depth: a.depth || b.depth,
-                albedo: a.albedo || b.albedo,
-                object: a.object || b.object,
-                cost: a.cost || b.cost,
-            },
+            aovs: base.aovs.union(self.aovs),
             ..base
         };
         settings.validate()?;
@@ -219,9 +211,6 @@ pub fn render_frame(
     })
 }
 
-/// The AOV layers a film may carry, in the order their pictures are written.
-const AOV_NAMES: [&str; 5] = ["normal", "depth", "albedo", "object", "cost"];
-
 /// Which files a frame gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Formats {
@@ -246,13 +235,10 @@ impl FrameFiles {
         let png = formats
             .png
             .then(|| pattern.path_with_extension(frame, "png"));
-        let wanted = [aovs.normal, aovs.depth, aovs.albedo, aovs.object, aovs.cost];
         let aov_pictures = match &png {
-            Some(p) => AOV_NAMES
+            Some(p) => aovs
                 .iter()
-                .zip(wanted)
-                .filter(|(_, on)| *on)
-                .map(|(name, _)| (*name, p.with_extension(format!("{name}.png"))))
+                .map(|a| (a.name(), p.with_extension(format!("{}.png", a.name()))))
                 .collect(),
             None => Vec::new(),
         };

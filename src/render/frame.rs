@@ -11,6 +11,7 @@ use super::camera::Camera;
 use super::light::Light;
 use super::material::Material;
 use crate::geometry::instance::Instance;
+use crate::interp::named::named_enum;
 
 /// Largest accepted samples per pixel.
 pub const MAX_SAMPLES: u32 = 65_536;
@@ -60,7 +61,24 @@ pub struct AmbientOcclusion {
     pub distance: f32,
 }
 
-/// Which debug outputs to produce beside the colour (as film layers).
+named_enum! {
+    /// A debug output beside the colour (a film layer of that name).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Aov("AOV") {
+        /// World-space normal of the first hit, averaged over the pixel's samples.
+        Normal = "normal",
+        /// Distance from the camera to the first hit.
+        Depth = "depth",
+        /// Albedo at the first hit.
+        Albedo = "albedo",
+        /// Index of the instance hit by the pixel's first sample.
+        Object = "object",
+        /// Work per pixel: BVH nodes, primitives and distance-estimate steps.
+        Cost = "cost",
+    }
+}
+
+/// Which debug outputs to produce beside the colour (as film layers, named by [`Aov::name`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Aovs {
     /// World-space normal of the first hit, averaged over the pixel's samples.
@@ -80,6 +98,42 @@ pub struct Aovs {
 impl Aovs {
     pub fn any(&self) -> bool {
         self.normal || self.depth || self.albedo || self.object || self.cost
+    }
+
+    /// Whether `aov` is on.
+    pub fn contains(&self, aov: Aov) -> bool {
+        match aov {
+            Aov::Normal => self.normal,
+            Aov::Depth => self.depth,
+            Aov::Albedo => self.albedo,
+            Aov::Object => self.object,
+            Aov::Cost => self.cost,
+        }
+    }
+
+    /// The AOVs of `list` on, the others off.
+    pub fn of(list: &[Aov]) -> Aovs {
+        Aovs {
+            normal: list.contains(&Aov::Normal),
+            depth: list.contains(&Aov::Depth),
+            albedo: list.contains(&Aov::Albedo),
+            object: list.contains(&Aov::Object),
+            cost: list.contains(&Aov::Cost),
+        }
+    }
+
+    /// Those on in either.
+    pub fn union(self, other: Aovs) -> Aovs {
+        let on: Vec<Aov> = Aov::ALL
+            .into_iter()
+            .filter(|&a| self.contains(a) || other.contains(a))
+            .collect();
+        Aovs::of(&on)
+    }
+
+    /// The AOVs on, in [`Aov::ALL`]'s order.
+    pub fn iter(&self) -> impl Iterator<Item = Aov> + '_ {
+        Aov::ALL.into_iter().filter(|&a| self.contains(a))
     }
 }
 

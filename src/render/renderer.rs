@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::dims;
 use super::film::Film;
-use super::frame::{Filter, Frame, RenderError, RenderSettings};
+use super::frame::{Aov, Filter, Frame, RenderError, RenderSettings};
 use super::integrator::{FirstHit, Integrator, PathState, RayCounts};
 use super::sampler::SampleKey;
 use crate::geometry::accel::Accel;
@@ -227,19 +227,23 @@ pub fn render_cancellable(
             }
         };
         if aovs.normal {
-            add("normal", &["X", "Y", "Z"], |a| a.normal.to_array());
+            add(Aov::Normal.name(), &["X", "Y", "Z"], |a| {
+                a.normal.to_array()
+            });
         }
         if aovs.depth {
-            add("depth", &["Z"], |a| [a.depth, 0.0, 0.0]);
+            add(Aov::Depth.name(), &["Z"], |a| [a.depth, 0.0, 0.0]);
         }
         if aovs.albedo {
-            add("albedo", &["R", "G", "B"], |a| a.albedo.to_array());
+            add(Aov::Albedo.name(), &["R", "G", "B"], |a| {
+                a.albedo.to_array()
+            });
         }
         if aovs.object {
-            add("object", &["id"], |a| [a.object, 0.0, 0.0]);
+            add(Aov::Object.name(), &["id"], |a| [a.object, 0.0, 0.0]);
         }
         if aovs.cost {
-            add("cost", &["Y"], |a| [a.cost, 0.0, 0.0]);
+            add(Aov::Cost.name(), &["Y"], |a| [a.cost, 0.0, 0.0]);
         }
     }
     Ok((

@@ -45,11 +45,12 @@ use clap::Args;
 
 use super::CliError;
 use super::args::{
-    Aov, FileFormat, SequenceFlags, aovs, formats, parse_aov, parse_format, parse_size, thread_pool,
+    FileFormat, SequenceFlags, formats, parse_aov, parse_format, parse_size, thread_pool,
 };
 use crate::output::memory::peak_memory_bytes;
 use crate::output::sequence::Shard;
 use crate::pipeline::{Formats, Overrides};
+use crate::render::frame::{Aov, Aovs};
 use crate::scene::{Scene, SceneError};
 pub use job::{DEFAULT_SCENE, DEFAULT_SCENE_NAME};
 
@@ -111,7 +112,7 @@ impl RenderArgs {
                 resolution: self.resolution,
                 samples: self.samples,
                 preview: self.run.preview,
-                aovs: aovs(&self.aov),
+                aovs: Aovs::of(&self.aov),
             },
             threads: self.run.threads,
             formats: formats(&self.format),
