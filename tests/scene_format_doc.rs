@@ -1,0 +1,355 @@
+//! `docs/scene-format.md` cannot drift from the loader: for every table of the scene file (and
+//! of the golden manifest), the keys the loader accepts are exactly the keys the reference
+//! documents, and every example of its "Worked examples" section loads.
+//!
+//! The accepted keys come from the loader itself: every serde type of the file denies unknown
+//! fields, so a minimal scene with the key `zzz_unknown` in one table fails to load with
+//! "unknown key `zzz_unknown` (expected one of `a`, `b`, ...)" (serde's list, reworded by
+//! `scene::diagnostic::improve_serde_message`), and that list is the table's keys. Enums (the
+//! shapes, the patterns) answer an unknown kind with the list of kinds the same way; the fields
+//! of an enum's struct variant (each shape's table) come in toml's own wording, "unexpected
+//! keys in table: zzz_unknown, available keys: a, b". The light kinds are matched by hand in
+//! the loader, whose error for an unknown kind lists them; the names of modes, easings,
+//! extrapolations, anchors and the formula language's functions and constants are read from
+//! the code's own constants (`named_enum!`'s `NAMES`, `interp::expr`'s lists).
+//!
+//! The documented keys come from the doc's convention (written at its top, in an HTML comment):
+//! a heading whose first backtick span names the context (`### \`[render]\``), then markdown
+//! table rows whose first cell is a key in backticks (`` | `fps` | ... ``). Headings of other
+//! sections have no backticks.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use inbetween::golden::manifest::Manifest;
+use inbetween::interp::expr;
+use inbetween::interp::rotation_curve::RotationMode;
+use inbetween::interp::track::{Easing, Extrapolation};
+use inbetween::interp::vector::VectorMode;
+use inbetween::output::text::Anchor;
+use inbetween::scene::Scene;
+
+const DOC: &str = include_str!("../docs/scene-format.md");
+
+/// A camera, so that a scene is complete when the probed table is elsewhere.
+const CAMERA: &str = "[camera]\nposition = [0.0, 0.0, 5.0]\n";
+
+/// Context (the doc's heading name) and a scene whose `zzz_unknown` sits in that table.
+fn scene_probes() -> Vec<(&'static str, String)> {
+    let object = |rest: &str| format!("{CAMERA}[[objects]]\nname = \"a\"\n{rest}\n");
+    let shape = |kind: &str| object(&format!("shape = {{ {kind} = {{ zzz_unknown = 1 }} }}"));
+    vec![
+        ("(scene)", format!("zzz_unknown = 1\n{CAMERA}")),
+        ("[render]", format!("[render]\nzzz_unknown = 1\n{CAMERA}")),
+        (
+            "ambient_occlusion",
+            format!(
+                "[render]\nambient_occlusion = {{ samples = 8, distance = 1.0, zzz_unknown = 1 }}\n{CAMERA}"
+            ),
+        ),
+        ("[camera]", format!("{CAMERA}zzz_unknown = 1\n")),
+        (
+            "orbit",
+            "[camera]\norbit = { radius = 5.0, zzz_unknown = 1 }\n".to_owned(),
+        ),
+        (
+            "[[lights]]",
+            format!("{CAMERA}[[lights]]\nkind = \"point\"\nzzz_unknown = 1\n"),
+        ),
+        (
+            "[materials.NAME]",
+            format!("{CAMERA}[materials.m]\nzzz_unknown = 1\n"),
+        ),
+        (
+            "pattern",
+            format!("{CAMERA}[materials.m]\npattern = {{ zzz_unknown = 1 }}\n"),
+        ),
+        (
+            "pattern parameters",
+            format!("{CAMERA}[materials.m]\npattern = {{ checker = {{ zzz_unknown = 1 }} }}\n"),
+        ),
+        ("[[objects]]", object("zzz_unknown = 1")),
+        ("shape", object("shape = { zzz_unknown = 1 }")),
+        ("shape.sphere", shape("sphere")),
+        ("shape.box", shape("box")),
+        ("shape.plane", shape("plane")),
+        ("shape.disk", shape("disk")),
+        ("shape.cylinder", shape("cylinder")),
+        ("shape.cone", shape("cone")),
+        ("shape.torus", shape("torus")),
+        ("shape.mesh", shape("mesh")),
+        ("shape.julia", shape("julia")),
+        (
+            "slice",
+            object("shape = { julia = { c_wxyz = [0, 0, 0, 0], slice = { zzz_unknown = 1 } } }"),
+        ),
+        (
+            "[[captions]]",
+            format!("{CAMERA}[[captions]]\ntext = \"x\"\nzzz_unknown = 1\n"),
+        ),
+        // A scalar track (the camera's field of view) and a vector track (its position) are
+        // one serde type with two value types; the doc has one table for both, checked twice.
+        (
+            "track",
+            "[camera]\nposition = [0, 0, 5]\nfov_deg = { zzz_unknown = 1 }\n".to_owned(),
+        ),
+        ("track", "[camera]\nposition = { zzz_unknown = 1 }\n".to_owned()),
+        (
+            "track key",
+            "[camera]\nposition = [0, 0, 5]\nfov_deg = { interpolate = \"linear\", keys = [ { t = 0, value = 40, zzz_unknown = 1 } ] }\n"
+                .to_owned(),
+        ),
+        (
+            "track key",
+            "[camera]\nposition = { interpolate = \"linear\", keys = [ { t = 0, value = [0, 0, 5], zzz_unknown = 1 } ] }\n"
+                .to_owned(),
+        ),
+        ("rotation", object("rotate = { zzz_unknown = 1 }")),
+        (
+            "rotation key",
+            object("rotate = { interpolate = \"slerp\", keys = [ { t = 0, zzz_unknown = 1 } ] }"),
+        ),
+    ]
+}
+
+/// Context and a golden manifest whose `zzz_unknown` sits in that table.
+fn manifest_probes() -> Vec<(&'static str, &'static str)> {
+    vec![
+        ("(manifest)", "zzz_unknown = 1\n"),
+        ("[defaults]", "[defaults]\nzzz_unknown = 1\n"),
+        (
+            "[[test]]",
+            "[[test]]\nname = \"a\"\nscene = \"a.toml\"\nframes = \"0\"\nzzz_unknown = 1\n",
+        ),
+    ]
+}
+
+/// The expected list of an error about `zzz_unknown`: serde's "unknown key `zzz_unknown` ...
+/// (expected one of `a`, `b`)", or, for the fields of an enum's struct variant (the shapes),
+/// toml's own "unexpected keys in table: zzz_unknown, available keys: a, b".
+fn expected_keys(context: &str, message: &str) -> BTreeSet<String> {
+    let toml_marker = "unexpected keys in table: zzz_unknown, available keys: ";
+    let keys: BTreeSet<String> = if let Some((_, rest)) = message.split_once(toml_marker) {
+        let line = rest.lines().next().unwrap_or("");
+        line.split(',')
+            .map(|k| k.trim().to_owned())
+            .filter(|k| !k.is_empty())
+            .collect()
+    } else {
+        assert!(
+            message.contains("`zzz_unknown`"),
+            "{context}: the probe did not fail on `zzz_unknown`:\n{message}"
+        );
+        let marker = "(expected one of ";
+        let start = message
+            .find(marker)
+            .unwrap_or_else(|| panic!("{context}: no list of expected keys in:\n{message}"))
+            + marker.len();
+        let end = start
+            + message[start..]
+                .find(')')
+                .unwrap_or_else(|| panic!("{context}: unterminated list in:\n{message}"));
+        message[start..end]
+            .split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_owned)
+            .collect()
+    };
+    assert!(!keys.is_empty(), "{context}: an empty list in:\n{message}");
+    keys
+}
+
+/// The keys the loader accepts, per context.
+fn accepted() -> BTreeMap<String, BTreeSet<String>> {
+    let mut out: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut add = |context: &str, keys: BTreeSet<String>| {
+        if let Some(prev) = out.get(context) {
+            assert_eq!(
+                prev, &keys,
+                "{context}: two probes of one documented table disagree"
+            );
+        }
+        out.insert(context.to_owned(), keys);
+    };
+    for (context, text) in scene_probes() {
+        let message = match Scene::from_text(&text, Path::new("t.toml")) {
+            Ok(_) => panic!("{context}: the probe loaded:\n{text}"),
+            Err(e) => e.to_string(),
+        };
+        add(context, expected_keys(context, &message));
+    }
+    let dir =
+        std::env::temp_dir().join(format!("inbetween-scene-format-doc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (context, text) in manifest_probes() {
+        let path = dir.join("manifest.toml");
+        std::fs::write(&path, text).unwrap();
+        let message = match Manifest::load(&path) {
+            Ok(_) => panic!("{context}: the probe loaded:\n{text}"),
+            Err(e) => e.to_string(),
+        };
+        add(context, expected_keys(context, &message));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    // The light kinds are a string the loader matches by hand; its error lists them in quotes.
+    let text = format!("{CAMERA}[[lights]]\nkind = \"zzz_unknown\"\n");
+    let message = match Scene::from_text(&text, Path::new("t.toml")) {
+        Ok(_) => panic!("light kinds: the probe loaded:\n{text}"),
+        Err(e) => e.to_string(),
+    };
+    let list = message
+        .split_once("(expected ")
+        .unwrap_or_else(|| panic!("light kinds: no list in:\n{message}"))
+        .1;
+    let list = &list[..list.find(')').unwrap()];
+    add(
+        "light kinds",
+        list.split('"')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_owned)
+            .collect(),
+    );
+    // Lists of names the code keeps as constants (`named_enum!`'s `NAMES`, the formula
+    // language's functions and constants): read from those constants.
+    let names = |list: &[&str]| list.iter().map(|s| (*s).to_owned()).collect();
+    add("vector interpolate", names(&VectorMode::NAMES));
+    add("rotation interpolate", names(&RotationMode::NAMES));
+    add("easing", names(&Easing::NAMES));
+    add("extrapolate", names(&Extrapolation::NAMES));
+    add("anchor", names(&Anchor::NAMES));
+    add(
+        "functions",
+        names(&[expr::UNARY_FUNCTIONS, expr::BINARY_FUNCTIONS].concat()),
+    );
+    add("constants", names(expr::CONSTANTS));
+    out
+}
+
+/// The keys the doc documents, per context (see the convention at the top of the doc).
+fn documented() -> BTreeMap<String, BTreeSet<String>> {
+    let mut out: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut context: Option<String> = None;
+    let mut in_fence = false;
+    for line in DOC.lines() {
+        if line.trim_start().starts_with("```") {
+            in_fence = !in_fence;
+            continue;
+        }
+        if in_fence {
+            continue;
+        }
+        if line.starts_with('#') {
+            context = line.split('`').nth(1).map(str::to_owned);
+            if let Some(c) = &context {
+                assert!(
+                    !out.contains_key(c),
+                    "docs/scene-format.md: two headings name `{c}`"
+                );
+                out.insert(c.clone(), BTreeSet::new());
+            }
+            continue;
+        }
+        if let (Some(c), Some(rest)) = (&context, line.strip_prefix("| `")) {
+            let key = rest.split('`').next().unwrap().to_owned();
+            let keys = out.get_mut(c).unwrap();
+            assert!(
+                keys.insert(key.clone()),
+                "docs/scene-format.md: `{c}` documents `{key}` twice"
+            );
+        }
+    }
+    out
+}
+
+#[test]
+fn every_table_documents_exactly_the_keys_the_loader_accepts() {
+    let accepted = accepted();
+    let documented = documented();
+    let mut problems = Vec::new();
+    for (context, keys) in &accepted {
+        let Some(doc) = documented.get(context) else {
+            problems.push(format!(
+                "`{context}`: no heading names it (expected keys: {keys:?})"
+            ));
+            continue;
+        };
+        let missing: Vec<&String> = keys.difference(doc).collect();
+        let extra: Vec<&String> = doc.difference(keys).collect();
+        if !missing.is_empty() {
+            problems.push(format!(
+                "`{context}`: accepted by the loader but not documented: {missing:?}"
+            ));
+        }
+        if !extra.is_empty() {
+            problems.push(format!(
+                "`{context}`: documented but not accepted by the loader: {extra:?}"
+            ));
+        }
+    }
+    for (context, keys) in &documented {
+        if !accepted.contains_key(context) && !keys.is_empty() {
+            problems.push(format!(
+                "`{context}`: the doc has a key table for it, but this test does not check it \
+                 (add a probe, or take the backticks out of a heading that is not a table's)"
+            ));
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "docs/scene-format.md and the loader disagree:\n  {}",
+        problems.join("\n  ")
+    );
+}
+
+/// The `toml` blocks of the doc's "Worked examples" section.
+fn worked_examples() -> Vec<String> {
+    let mut blocks = Vec::new();
+    let mut in_section = false;
+    let mut block: Option<String> = None;
+    for line in DOC.lines() {
+        if let Some(b) = &mut block {
+            if line.trim_start().starts_with("```") {
+                blocks.push(block.take().unwrap());
+            } else {
+                b.push_str(line);
+                b.push('\n');
+            }
+            continue;
+        }
+        if line.starts_with("## ") {
+            in_section = line.contains("Worked examples");
+            continue;
+        }
+        if in_section && line.trim_start().starts_with("```toml") {
+            block = Some(String::new());
+        }
+    }
+    assert!(
+        block.is_none(),
+        "an unterminated code block in the worked examples"
+    );
+    blocks
+}
+
+#[test]
+fn every_worked_example_loads() {
+    let blocks = worked_examples();
+    assert!(
+        blocks.len() >= 6,
+        "the worked examples have {} toml blocks, fewer than expected",
+        blocks.len()
+    );
+    for (i, text) in blocks.iter().enumerate() {
+        if let Err(e) = Scene::from_text(text, Path::new("example.toml")) {
+            panic!("worked example {i} does not load: {e}\n{text}");
+        }
+    }
+}
+
+#[test]
+fn the_readme_points_at_the_reference() {
+    let readme = include_str!("../README.md");
+    assert!(readme.contains("docs/scene-format.md"));
+}
