@@ -234,7 +234,7 @@ impl Scene {
                 },
             };
             let julia = Julia::new(params)
-                .map_err(|e| self.eval_error(&j.path, frame, &now, format!("julia: {e}")))?;
+                .map_err(|e| self.eval_error(&j.path, frame, &now, e.to_string()))?;
             shapes[j.shape] = Shape::Julia(julia);
         }
         Ok(Cow::Owned(shapes))

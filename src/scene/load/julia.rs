@@ -49,7 +49,7 @@ impl Loader<'_> {
             })
         };
         let placeholder = probe(iterations, DEFAULT_THRESHOLD as f32)
-            .map_err(|e| self.error(&p.key("iterations"), format!("julia: {e}")))?;
+            .map_err(|e| self.error(&p.key("iterations"), e.to_string()))?;
         if !threshold.is_finite() {
             return Err(self.error(
                 &p.key("threshold"),
@@ -57,7 +57,7 @@ impl Loader<'_> {
             ));
         }
         probe(iterations, threshold as f32)
-            .map_err(|e| self.error(&p.key("threshold"), format!("julia: {e}")))?;
+            .map_err(|e| self.error(&p.key("threshold"), e.to_string()))?;
         let c = c_wxyz
             .compile::<DVec4>(vars)
             .map_err(|e| self.value_error(&p.key("c_wxyz"), "julia `c_wxyz`", e))?;
