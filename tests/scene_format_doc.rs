@@ -6,9 +6,9 @@
 //! fields, so a minimal scene with the key `zzz_unknown` in one table fails to load with
 //! "unknown key `zzz_unknown` (expected one of `a`, `b`, ...)" (serde's list, reworded by
 //! `scene::diagnostic::improve_serde_message`), and that list is the table's keys. Enums (the
-//! shapes, the patterns) answer an unknown kind with the list of kinds the same way; the fields
-//! of an enum's struct variant (each shape's table) come in toml's own wording, "unexpected
-//! keys in table: zzz_unknown, available keys: a, b". The light kinds are matched by hand in
+//! shapes, the patterns) answer an unknown kind with the list of kinds the same way, and the
+//! fields of an enum's struct variant (each shape's table), which toml words otherwise, are
+//! reworded into the same form. The light kinds are matched by hand in
 //! the loader, whose error for an unknown kind lists them; the names of modes, easings,
 //! extrapolations, anchors and the formula language's functions and constants are read from
 //! the code's own constants (`named_enum!`'s `NAMES`, `interp::expr`'s lists).
@@ -124,38 +124,28 @@ fn manifest_probes() -> Vec<(&'static str, &'static str)> {
     ]
 }
 
-/// The expected list of an error about `zzz_unknown`: serde's "unknown key `zzz_unknown` ...
-/// (expected one of `a`, `b`)", or, for the fields of an enum's struct variant (the shapes),
-/// toml's own "unexpected keys in table: zzz_unknown, available keys: a, b".
+/// The expected list of an error about `zzz_unknown`: "unknown key `zzz_unknown` ...
+/// (expected one of `a`, `b`)" (the loader words serde's and toml's messages alike).
 fn expected_keys(context: &str, message: &str) -> BTreeSet<String> {
-    let toml_marker = "unexpected keys in table: zzz_unknown, available keys: ";
-    let keys: BTreeSet<String> = if let Some((_, rest)) = message.split_once(toml_marker) {
-        let line = rest.lines().next().unwrap_or("");
-        line.split(',')
-            .map(|k| k.trim().to_owned())
-            .filter(|k| !k.is_empty())
-            .collect()
-    } else {
-        assert!(
-            message.contains("`zzz_unknown`"),
-            "{context}: the probe did not fail on `zzz_unknown`:\n{message}"
-        );
-        let marker = "(expected one of ";
-        let start = message
-            .find(marker)
-            .unwrap_or_else(|| panic!("{context}: no list of expected keys in:\n{message}"))
-            + marker.len();
-        let end = start
-            + message[start..]
-                .find(')')
-                .unwrap_or_else(|| panic!("{context}: unterminated list in:\n{message}"));
-        message[start..end]
-            .split('`')
-            .skip(1)
-            .step_by(2)
-            .map(str::to_owned)
-            .collect()
-    };
+    assert!(
+        message.contains("`zzz_unknown`"),
+        "{context}: the probe did not fail on `zzz_unknown`:\n{message}"
+    );
+    let marker = "(expected one of ";
+    let start = message
+        .find(marker)
+        .unwrap_or_else(|| panic!("{context}: no list of expected keys in:\n{message}"))
+        + marker.len();
+    let end = start
+        + message[start..]
+            .find(')')
+            .unwrap_or_else(|| panic!("{context}: unterminated list in:\n{message}"));
+    let keys: BTreeSet<String> = message[start..end]
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_owned)
+        .collect();
     assert!(!keys.is_empty(), "{context}: an empty list in:\n{message}");
     keys
 }

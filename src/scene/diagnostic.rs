@@ -213,12 +213,53 @@ pub fn improve_serde_message(message: &str) -> String {
         }
         return out;
     }
+    // toml's own wording for the fields of an enum's struct variant (a shape's table):
+    // "unexpected keys in table: radus, zz, available keys: radius".
+    if let Some(rest) = message.strip_prefix("unexpected keys in table: ")
+        && let Some((unknown, available)) = rest.split_once(", available keys: ")
+    {
+        let expected: Vec<&str> = available.split(", ").map(str::trim).collect();
+        let unknown: Vec<&str> = unknown.split(", ").map(str::trim).collect();
+        let quoted = |v: &[&str]| -> Vec<String> { v.iter().map(|s| format!("`{s}`")).collect() };
+        let mut out = match unknown.as_slice() {
+            [one] => format!("unknown key `{one}`"),
+            many => format!("unknown keys {}", quoted(many).join(", ")),
+        };
+        for word in &unknown {
+            if let Some(m) = did_you_mean(word, expected.iter().copied()) {
+                if unknown.len() == 1 {
+                    out.push_str(&format!("; did you mean `{m}`?"));
+                } else {
+                    out.push_str(&format!("; `{word}`: did you mean `{m}`?"));
+                }
+            }
+        }
+        out.push_str(&format!(
+            " (expected one of {})",
+            quoted(&expected).join(", ")
+        ));
+        return out;
+    }
     message.to_owned()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn toml_s_unexpected_keys_get_a_did_you_mean_and_the_list() {
+        assert_eq!(
+            improve_serde_message("unexpected keys in table: radus, available keys: radius"),
+            "unknown key `radus`; did you mean `radius`? (expected one of `radius`)"
+        );
+        assert_eq!(
+            improve_serde_message(
+                "unexpected keys in table: hieght, zz, available keys: radius, height"
+            ),
+            "unknown keys `hieght`, `zz`; `hieght`: did you mean `height`? (expected one of `radius`, `height`)"
+        );
+    }
 
     #[test]
     fn locate_finds_nested_values_and_falls_back_to_ancestors() {
