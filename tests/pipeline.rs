@@ -73,27 +73,37 @@ fn render_and_golden_check_write_the_same_file() {
     }
 }
 
+/// `render` of frame 12 of `slerp_vs_euler_vs_matrix.toml` at 64x36, 1 spp, into `out`, with
+/// `more` flags.
+fn render_frame_12(out: &Path, more: &[&str]) -> (i32, String, String) {
+    let scene = scene("slerp_vs_euler_vs_matrix.toml");
+    let mut args = vec![
+        s(&scene),
+        "--frames",
+        "12",
+        "--resolution",
+        "64x36",
+        "--samples",
+        "1",
+        "--out",
+        s(out),
+    ];
+    args.extend_from_slice(more);
+    go("render", &args)
+}
+
+/// Every debug layer, in the EXR too.
+const ALL_AOVS: [&str; 4] = [
+    "--format",
+    "png,exr",
+    "--aov",
+    "normal,depth,albedo,object,cost",
+];
+
 #[test]
 fn render_aov_writes_exr_layers_and_pictures_for_a_scene_file() {
     let dir = TempDir::new("aov");
-    let (code, out, err) = go(
-        "render",
-        &[
-            s(&scene("slerp_vs_euler_vs_matrix.toml")),
-            "--frames",
-            "12",
-            "--resolution",
-            "64x36",
-            "--samples",
-            "1",
-            "--format",
-            "png,exr",
-            "--aov",
-            "normal,depth,albedo,object,cost",
-            "--out",
-            s(dir.path()),
-        ],
-    );
+    let (code, out, err) = render_frame_12(dir.path(), &ALL_AOVS);
     assert_eq!(code, 0, "{out}{err}");
     let exr = read_exr(&dir.join("frame_0012.exr")).unwrap();
     let mut layers: Vec<&str> = exr.layers().iter().map(|l| l.name.as_str()).collect();
@@ -122,20 +132,7 @@ fn render_aov_writes_exr_layers_and_pictures_for_a_scene_file() {
     assert!(out.contains("frame_0012.cost.png"), "{out}");
     // The colour itself is the same as without AOVs.
     let plain = TempDir::new("aov-plain");
-    let (code, out, err) = go(
-        "render",
-        &[
-            s(&scene("slerp_vs_euler_vs_matrix.toml")),
-            "--frames",
-            "12",
-            "--resolution",
-            "64x36",
-            "--samples",
-            "1",
-            "--out",
-            s(plain.path()),
-        ],
-    );
+    let (code, out, err) = render_frame_12(plain.path(), &[]);
     assert_eq!(code, 0, "{out}{err}");
     assert_eq!(
         read_png(&png).unwrap().pixels(),
@@ -143,25 +140,9 @@ fn render_aov_writes_exr_layers_and_pictures_for_a_scene_file() {
     );
     // Resuming counts the pictures as the frame's files: delete one and the frame renders again.
     std::fs::remove_file(dir.join("frame_0012.depth.png")).unwrap();
-    let (code, out, err) = go(
-        "render",
-        &[
-            s(&scene("slerp_vs_euler_vs_matrix.toml")),
-            "--frames",
-            "12",
-            "--resolution",
-            "64x36",
-            "--samples",
-            "1",
-            "--format",
-            "png,exr",
-            "--aov",
-            "normal,depth,albedo,object,cost",
-            "--skip-existing",
-            "--out",
-            s(dir.path()),
-        ],
-    );
+    let mut resume = ALL_AOVS.to_vec();
+    resume.push("--skip-existing");
+    let (code, out, err) = render_frame_12(dir.path(), &resume);
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("1 frames rendered, 0 skipped"), "{out}");
     assert!(dir.join("frame_0012.depth.png").is_file());

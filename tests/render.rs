@@ -15,8 +15,9 @@ use inbetween::geometry::shapes::{Cuboid, Plane, Sphere, Torus};
 use inbetween::output::image::{ExrOptions, ExrPrecision, read_exr, write_exr};
 use inbetween::render::camera::{Camera, Projection};
 use inbetween::render::film::Film;
-use inbetween::render::frame::RenderError;
-use inbetween::render::frame::{Aovs, Filter, Frame, RenderSettings};
+use inbetween::render::frame::{
+    AmbientOcclusion, Aovs, Filter, Frame, RenderError, RenderSettings,
+};
 use inbetween::render::light::Light;
 use inbetween::render::material::{Material, Pattern, PatternSpace};
 use inbetween::render::renderer::{render, render_cancellable};
@@ -419,7 +420,8 @@ fn a_glass_slab_shifts_the_view_by_snells_law() {
     );
 }
 
-// Cancellation: a film comes back whole, bit for bit the uncancelled one, or not at all.
+// Bits of whole films (every layer on): determinism with many lights, and cancellation (a film
+// comes back whole, bit for bit the uncancelled one, or not at all).
 fn aov_settings(width: u32, height: u32) -> RenderSettings {
     RenderSettings {
         width,
@@ -455,6 +457,80 @@ fn bits(film: &Film) -> (Vec<[u32; 4]>, Vec<LayerBits>) {
         })
         .collect();
     (pixels, layers)
+}
+
+/// 40 sphere lights (past the 20 whose dimensions are in the depth blocks) and 24 AO rays
+/// (past 12) at every bounce of a mirror: the frame is the same on 1 and 2 threads, bit for
+/// bit, and each light and AO ray draws its own random numbers.
+#[test]
+fn many_area_lights_and_ambient_occlusion_render_deterministically() {
+    let shapes = vec![
+        Shape::Plane(Plane::new(Vec3::Y, 0.0).unwrap()),
+        Shape::Sphere(Sphere::new(0.8).unwrap()),
+    ];
+    let instances = vec![
+        Instance::new(0, 0, Affine3A::IDENTITY).unwrap(),
+        Instance::new(1, 1, Affine3A::from_translation(Vec3::new(0.0, 0.8, 0.0))).unwrap(),
+        Instance::new(1, 0, Affine3A::from_translation(Vec3::new(1.9, 0.8, -0.5))).unwrap(),
+    ];
+    let lights = (0..40)
+        .map(|i| {
+            let a = i as f32 * std::f32::consts::TAU / 40.0;
+            Light::Sphere {
+                center: Vec3::new(3.0 * a.cos(), 2.5 + 0.02 * i as f32, 3.0 * a.sin()),
+                radius: 0.3,
+                intensity: Vec3::splat(0.4),
+            }
+        })
+        .collect();
+    let frame = Frame {
+        instances,
+        materials: vec![
+            Material::diffuse(Vec3::splat(0.7)),
+            Material {
+                mirror: 0.8,
+                ..Material::diffuse(Vec3::splat(0.2))
+            },
+        ],
+        lights,
+        camera: Camera::look_at(
+            Vec3::new(0.0, 2.0, 5.0),
+            Vec3::new(0.0, 0.6, 0.0),
+            Vec3::Y,
+            Projection::Perspective { fov_y_deg: 45.0 },
+            1.5,
+        )
+        .unwrap(),
+        background: Vec3::new(0.3, 0.4, 0.6),
+        ambient: Vec3::splat(0.3),
+    };
+    let s = RenderSettings {
+        max_depth: 3,
+        ambient_occlusion: Some(AmbientOcclusion {
+            samples: 24,
+            distance: 2.0,
+        }),
+        ..aov_settings(24, 16)
+    };
+    let films: Vec<_> = [1, 2]
+        .map(|threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| render(&shapes, &frame, &s).unwrap())
+        })
+        .into();
+    assert_eq!(bits(&films[0].0), bits(&films[1].0));
+    assert_eq!(films[0].1.rays, films[1].1.rays);
+    let rays = films[0].1.rays;
+    assert!(rays.shadow > 40 * 24 * 16 && rays.secondary > 0, "{rays:?}");
+    // Lit, and not uniformly: the soft shadows and the occlusion are there.
+    let lum: Vec<f32> = films[0].0.pixels().iter().map(|p| p.x).collect();
+    let (lo, hi) = lum
+        .iter()
+        .fold((f32::MAX, 0.0f32), |(a, b), &v| (a.min(v), b.max(v)));
+    assert!(lo.is_finite() && hi > lo + 0.05, "{lo} {hi}");
 }
 
 #[test]

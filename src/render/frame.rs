@@ -124,11 +124,13 @@ impl Aovs {
 
     /// Those on in either.
     pub fn union(self, other: Aovs) -> Aovs {
-        let on: Vec<Aov> = Aov::ALL
-            .into_iter()
-            .filter(|&a| self.contains(a) || other.contains(a))
-            .collect();
-        Aovs::of(&on)
+        Aovs {
+            normal: self.normal || other.normal,
+            depth: self.depth || other.depth,
+            albedo: self.albedo || other.albedo,
+            object: self.object || other.object,
+            cost: self.cost || other.cost,
+        }
     }
 
     /// The AOVs on, in [`Aov::ALL`]'s order.
