@@ -28,8 +28,12 @@ use inbetween::interp::track::{Easing, Extrapolation};
 use inbetween::interp::vector::VectorMode;
 use inbetween::output::text::Anchor;
 use inbetween::scene::Scene;
+use inbetween::scene::reference::Reference;
 
-const DOC: &str = include_str!("../docs/scene-format.md");
+mod common;
+use common::toml_blocks;
+
+const DOC: &str = inbetween::scene::reference::SCENE_FORMAT;
 
 /// A camera, so that a scene is complete when the probed table is elsewhere.
 const CAMERA: &str = "[camera]\nposition = [0.0, 0.0, 5.0]\n";
@@ -217,40 +221,14 @@ fn accepted() -> BTreeMap<String, BTreeSet<String>> {
     out
 }
 
-/// The keys the doc documents, per context (see the convention at the top of the doc).
+/// The keys the doc documents, per context (see the convention at the top of the doc), read
+/// by the library's reader of the doc (the one the JSON Schema takes its descriptions from).
 fn documented() -> BTreeMap<String, BTreeSet<String>> {
-    let mut out: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    let mut context: Option<String> = None;
-    let mut in_fence = false;
-    for line in DOC.lines() {
-        if line.trim_start().starts_with("```") {
-            in_fence = !in_fence;
-            continue;
-        }
-        if in_fence {
-            continue;
-        }
-        if line.starts_with('#') {
-            context = line.split('`').nth(1).map(str::to_owned);
-            if let Some(c) = &context {
-                assert!(
-                    !out.contains_key(c),
-                    "docs/scene-format.md: two headings name `{c}`"
-                );
-                out.insert(c.clone(), BTreeSet::new());
-            }
-            continue;
-        }
-        if let (Some(c), Some(rest)) = (&context, line.strip_prefix("| `")) {
-            let key = rest.split('`').next().unwrap().to_owned();
-            let keys = out.get_mut(c).unwrap();
-            assert!(
-                keys.insert(key.clone()),
-                "docs/scene-format.md: `{c}` documents `{key}` twice"
-            );
-        }
-    }
-    out
+    let reference = Reference::parse(DOC).unwrap_or_else(|e| panic!("{e}"));
+    reference
+        .contexts()
+        .map(|(c, rows)| (c.to_owned(), rows.iter().map(|r| r.key.clone()).collect()))
+        .collect()
 }
 
 #[test]
@@ -295,32 +273,7 @@ fn every_table_documents_exactly_the_keys_the_loader_accepts() {
 
 /// The `toml` blocks of the doc's "Worked examples" section.
 fn worked_examples() -> Vec<String> {
-    let mut blocks = Vec::new();
-    let mut in_section = false;
-    let mut block: Option<String> = None;
-    for line in DOC.lines() {
-        if let Some(b) = &mut block {
-            if line.trim_start().starts_with("```") {
-                blocks.push(block.take().unwrap());
-            } else {
-                b.push_str(line);
-                b.push('\n');
-            }
-            continue;
-        }
-        if line.starts_with("## ") {
-            in_section = line.contains("Worked examples");
-            continue;
-        }
-        if in_section && line.trim_start().starts_with("```toml") {
-            block = Some(String::new());
-        }
-    }
-    assert!(
-        block.is_none(),
-        "an unterminated code block in the worked examples"
-    );
-    blocks
+    toml_blocks(DOC, Some("Worked examples"))
 }
 
 #[test]
@@ -342,4 +295,190 @@ fn every_worked_example_loads() {
 fn the_readme_points_at_the_reference() {
     let readme = include_str!("../README.md");
     assert!(readme.contains("docs/scene-format.md"));
+}
+
+/// The value of every constant the doc names in a parenthesis after a limit (`1 to 16384
+/// (`MAX_RESOLUTION`)`), from the code.
+fn constants() -> BTreeMap<&'static str, Vec<f64>> {
+    use inbetween::geometry::julia::{
+        MAX_JULIA_ITERATIONS, MAX_JULIA_THRESHOLD, MIN_JULIA_THRESHOLD,
+    };
+    use inbetween::geometry::shapes::{MAX_SIZE, MIN_SIZE};
+    use inbetween::golden::manifest::MAX_GOLDEN_SIZE;
+    use inbetween::output::image::MAX_EXPOSURE;
+    use inbetween::render::frame::{
+        MAX_AO_DISTANCE, MAX_AO_SAMPLES, MAX_DEPTH, MAX_RESOLUTION, MAX_SAMPLES,
+    };
+    use inbetween::scene::caption::{MAX_CAPTION_CHARS, MAX_CAPTION_SIZE};
+    use inbetween::scene::value::{MAX_KEY_TIME, MIN_KEY_SPACING, Variables};
+    use inbetween::scene::{MAX_FPS, MAX_FRAME, MAX_FRAMES, MAX_OBJECTS, MAX_SCENE_BYTES};
+    BTreeMap::from([
+        ("MAX_RESOLUTION", vec![MAX_RESOLUTION as f64]),
+        ("MAX_FPS", vec![MAX_FPS]),
+        ("MAX_FRAME", vec![MAX_FRAME as f64]),
+        ("MAX_FRAMES", vec![MAX_FRAMES as f64]),
+        ("MAX_SAMPLES", vec![MAX_SAMPLES as f64]),
+        ("MAX_DEPTH", vec![MAX_DEPTH as f64]),
+        ("MAX_EXPOSURE", vec![MAX_EXPOSURE as f64]),
+        ("MAX_AO_SAMPLES", vec![MAX_AO_SAMPLES as f64]),
+        ("MAX_AO_DISTANCE", vec![MAX_AO_DISTANCE as f64]),
+        ("MAX_SCENE_BYTES", vec![MAX_SCENE_BYTES as f64]),
+        ("MAX_OBJECTS", vec![MAX_OBJECTS as f64]),
+        ("Variables::MAX_EXTRA", vec![Variables::MAX_EXTRA as f64]),
+        ("MIN_SIZE", vec![MIN_SIZE as f64]),
+        ("MAX_SIZE", vec![MAX_SIZE as f64]),
+        ("MAX_JULIA_ITERATIONS", vec![MAX_JULIA_ITERATIONS as f64]),
+        ("MIN_JULIA_THRESHOLD", vec![MIN_JULIA_THRESHOLD as f64]),
+        ("MAX_JULIA_THRESHOLD", vec![MAX_JULIA_THRESHOLD as f64]),
+        ("MAX_CAPTION_SIZE", vec![MAX_CAPTION_SIZE]),
+        ("MAX_CAPTION_CHARS", vec![MAX_CAPTION_CHARS as f64]),
+        ("MAX_KEY_TIME", vec![MAX_KEY_TIME]),
+        ("MIN_KEY_SPACING", vec![MIN_KEY_SPACING]),
+        (
+            "MAX_GOLDEN_SIZE",
+            MAX_GOLDEN_SIZE.iter().map(|&s| s as f64).collect(),
+        ),
+    ])
+}
+
+/// The numbers written in `text`, in order: `16384`, `1,000,000`, `1e-5`, `±64` (as 64),
+/// `320x180` (as 320 and 180), `8 MiB` (as 8 × 2^20).
+fn numbers(text: &str) -> Vec<f64> {
+    let chars: Vec<char> = text.chars().collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        if !chars[i].is_ascii_digit() {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        let digit_at = |j: usize| chars.get(j).is_some_and(char::is_ascii_digit);
+        while i < chars.len() {
+            let c = chars[i];
+            let next_is_digit = digit_at(i + 1);
+            let ok = c.is_ascii_digit()
+                || ((c == '.' || c == ',') && next_is_digit)
+                || ((c == 'e' || c == 'E')
+                    && (next_is_digit
+                        || (matches!(chars.get(i + 1), Some('-' | '+')) && digit_at(i + 2))))
+                || ((c == '-' || c == '+') && matches!(chars[i - 1], 'e' | 'E'));
+            if !ok {
+                break;
+            }
+            i += 1;
+        }
+        let token: String = chars[start..i].iter().filter(|&&c| c != ',').collect();
+        let mut value: f64 = token
+            .parse()
+            .unwrap_or_else(|_| panic!("not a number: {token}"));
+        if chars[i..].iter().collect::<String>().starts_with(" MiB") {
+            value *= (1u64 << 20) as f64;
+        }
+        out.push(value);
+    }
+    out
+}
+
+/// Each parenthesis of constant names in the doc (`(`MIN_SIZE`, `MAX_SIZE`)`), with the text
+/// before it (code blocks excepted, lines joined).
+fn named_limits() -> Vec<(Vec<String>, String)> {
+    let is_constant = |name: &str| {
+        let last = name.rsplit("::").next().unwrap();
+        last.len() > 2
+            && last.starts_with(|c: char| c.is_ascii_uppercase())
+            && last
+                .chars()
+                .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+    };
+    let mut text = String::new();
+    let mut in_fence = false;
+    for line in DOC.lines() {
+        if line.trim_start().starts_with("```") {
+            in_fence = !in_fence;
+        } else if !in_fence {
+            text.push_str(line);
+            text.push(' ');
+        }
+    }
+    let mut out = Vec::new();
+    let mut from = 0;
+    while let Some(k) = text[from..].find("(`") {
+        let open = from + k;
+        from = open + 2;
+        let rest = &text[open + 1..];
+        // The list ends at the parenthesis or at a colon after a name (`(`X`: why)`).
+        let end = [rest.find(')'), rest.find("`:").map(|i| i + 1)]
+            .into_iter()
+            .flatten()
+            .min()
+            .unwrap_or(rest.len());
+        let names: Vec<String> = rest[..end]
+            .split(',')
+            .map(|n| n.trim().trim_matches('`').to_owned())
+            .collect();
+        if names.iter().all(|n| is_constant(n)) {
+            out.push((names, text[..open].to_owned()));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_limits_in_the_doc_are_the_codes_constants() {
+    let constants = constants();
+    let limits = named_limits();
+    let mut problems = Vec::new();
+    let mut seen = BTreeSet::new();
+    for (names, before) in &limits {
+        let Some(values) = names
+            .iter()
+            .map(|n| constants.get(n.as_str()).cloned())
+            .collect::<Option<Vec<Vec<f64>>>>()
+        else {
+            problems.push(format!(
+                "{names:?}: a constant this test does not know (add it)"
+            ));
+            continue;
+        };
+        seen.extend(names.iter().cloned());
+        let expected: Vec<f64> = values.concat();
+        let written = numbers(before);
+        let written = &written[written.len().saturating_sub(expected.len())..];
+        let agree = written.len() == expected.len()
+            && written
+                .iter()
+                .zip(&expected)
+                .all(|(w, e)| (w - e).abs() <= 1e-6 * e.abs());
+        if !agree {
+            problems.push(format!(
+                "{names:?}: the doc writes {written:?} before it, the code says {expected:?}"
+            ));
+        }
+    }
+    for name in constants.keys() {
+        if !seen.contains(*name) {
+            problems.push(format!("`{name}` is not named in the doc any more"));
+        }
+    }
+    assert!(limits.len() >= 15, "only {} named limits", limits.len());
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
+fn numbers_are_read_as_the_doc_writes_them() {
+    assert_eq!(
+        numbers("each 1 to 16384, 1,000,000 frames, 1e-5 to 1e6, ±64, 320x180, 8 MiB."),
+        [
+            1.0,
+            16384.0,
+            1e6,
+            1e-5,
+            1e6,
+            64.0,
+            320.0,
+            180.0,
+            8.0 * 1048576.0
+        ]
+    );
 }

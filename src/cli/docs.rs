@@ -1,7 +1,8 @@
 //! `inbetween completions SHELL` and `inbetween man`: the command line described for the
 //! shell and for `man`, generated from the same clap definition the binary parses
 //! ([`super::Cli`]), so they cannot drift from the flags (clap_complete, clap_mangen; as
-//! ripgrep ships them).
+//! ripgrep ships them). `inbetween schema`: the scene file (or the golden manifest) described
+//! for editors, as a JSON Schema ([`crate::scene::schema`], [`crate::golden::schema`]).
 
 use std::io::Write;
 
@@ -127,4 +128,30 @@ fn roff(text: &str) -> String {
         })
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+/// `inbetween schema`'s flags.
+#[derive(Debug, clap::Args)]
+pub struct SchemaArgs {
+    /// The golden manifest's schema (docs/golden-manifest.schema.json) instead of the scene
+    /// file's (docs/inbetween.schema.json).
+    #[arg(long)]
+    pub manifest: bool,
+}
+
+/// Writes the JSON Schema of the scene file (or of the golden manifest) to `out`: the text of
+/// the shipped `docs/*.schema.json`.
+///
+/// # Errors
+///
+/// Write errors of `out`; [`CliError::Failed`] if the compiled-in reference does not parse.
+pub fn schema(args: &SchemaArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let schema = if args.manifest {
+        crate::golden::schema::manifest_schema()
+    } else {
+        crate::scene::schema::scene_schema()
+    }
+    .map_err(|e| CliError::Failed(e.to_string()))?;
+    out.write_all(crate::scene::schema::to_text(&schema).as_bytes())?;
+    Ok(out.flush()?)
 }

@@ -88,6 +88,10 @@ pub enum Command {
     Completions(docs::CompletionsArgs),
     /// Print the man page (roff): `inbetween man > inbetween.1`, then `man -l inbetween.1`.
     Man,
+    /// Print the JSON Schema of the scene file (or, with --manifest, of the golden manifest),
+    /// for editors: Taplo-based ones (VS Code's Even Better TOML, Helix, Zed) validate and
+    /// complete scene files with it. The shipped copy is docs/inbetween.schema.json.
+    Schema(docs::SchemaArgs),
 }
 
 impl Command {
@@ -119,6 +123,7 @@ impl Command {
             Command::Interp(a) => interp(&a.plan()?, out),
             Command::Completions(a) => docs::completions(&a, out),
             Command::Man => buffered(out, docs::man),
+            Command::Schema(a) => docs::schema(&a, out),
         }
     }
 }

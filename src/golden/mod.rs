@@ -51,6 +51,7 @@ mod image;
 pub mod manifest;
 mod pairs;
 pub mod report;
+pub mod schema;
 
 pub use self::compare::{
     Comparison, DEFAULT_FAIL, Thresholds, Verdict, channel_name, compare_images, format_percent,

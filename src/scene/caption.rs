@@ -17,6 +17,9 @@ use crate::scene::value::AnimatedVec3;
 /// The largest caption size, as a fraction of the picture's height.
 pub const MAX_CAPTION_SIZE: f64 = 0.5;
 
+/// The longest caption text, in characters.
+pub const MAX_CAPTION_CHARS: usize = 1000;
+
 /// One piece of a caption's text.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Piece {

@@ -193,6 +193,48 @@ pub struct OrbitFile {
     pub start_deg: Option<f64>,
 }
 
+/// A light kind of `[[lights]]`: its name, the keys it needs and the keys it refuses (the
+/// loader checks them; the JSON Schema states them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LightKindKeys {
+    pub name: &'static str,
+    pub needs: &'static [&'static str],
+    pub refuses: &'static [&'static str],
+}
+
+/// The light kinds, in the order errors list them.
+pub const LIGHT_KINDS: [LightKindKeys; 3] = [
+    LightKindKeys {
+        name: "point",
+        needs: &["position", "intensity"],
+        refuses: &["direction", "irradiance", "radius"],
+    },
+    LightKindKeys {
+        name: "directional",
+        needs: &["direction", "irradiance"],
+        refuses: &["position", "intensity", "radius", "parent"],
+    },
+    LightKindKeys {
+        name: "sphere",
+        needs: &["position", "radius", "intensity"],
+        refuses: &["direction", "irradiance"],
+    },
+];
+
+/// A pattern's `space` names: index 0 is object space (the default), 1 world space.
+pub const PATTERN_SPACES: [&str; 2] = ["object", "world"];
+
+/// A stripes pattern's `axis` names: index `i` is axis `i` (the default `"x"`).
+pub const STRIPE_AXES: [&str; 3] = ["x", "y", "z"];
+
+/// The pattern parameters that apply to some kinds only, with those kinds (`scale` and
+/// `other` apply to every kind).
+pub const PATTERN_KIND_PARAMS: [(&str, &[&str]); 3] = [
+    ("space", &["checker", "stripes"]),
+    ("axis", &["stripes"]),
+    ("width", &["grid"]),
+];
+
 /// `[[lights]]`: `kind = "point"` (`position`, `intensity`), `"directional"` (`direction`,
 /// `irradiance`) or `"sphere"` (`position`, `radius`, `intensity`). `parent` makes a point or
 /// sphere light ride on an object.

@@ -42,6 +42,8 @@ pub mod caption;
 pub mod diagnostic;
 pub mod file;
 pub mod load;
+pub mod reference;
+pub mod schema;
 pub mod turntable;
 pub mod value;
 
@@ -68,6 +70,8 @@ pub const MAX_FRAMES: u64 = 1_000_000;
 pub const MAX_FRAME: u64 = 1_000_000_000;
 /// The largest frames per second.
 pub const MAX_FPS: f64 = 10_000.0;
+/// The frames per second of a scene that does not say.
+pub const DEFAULT_FPS: f64 = 24.0;
 
 /// Why a scene could not be loaded, or a frame of it evaluated.
 #[derive(Debug, Error)]

@@ -1,5 +1,5 @@
 //! Helpers shared by the scene command tests: a temporary folder, running the binary, file
-//! listings and comparisons, and a small scene.
+//! listings and comparisons, a small scene, the TOML blocks of a markdown text.
 #![allow(dead_code)]
 
 use std::collections::BTreeSet;
@@ -145,4 +145,32 @@ pub fn finish(child: Child) -> (i32, String, String) {
     let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
     let code = out.status.code().unwrap_or(-1);
     (code, text(&out.stdout), text(&out.stderr))
+}
+
+/// The ```toml blocks of a markdown text (of the section whose `## ` heading contains
+/// `section`, or of the whole text).
+pub fn toml_blocks(markdown: &str, section: Option<&str>) -> Vec<String> {
+    let mut blocks = Vec::new();
+    let mut in_section = section.is_none();
+    let mut block: Option<String> = None;
+    for line in markdown.lines() {
+        if let Some(b) = &mut block {
+            if line.trim_start().starts_with("```") {
+                blocks.push(block.take().unwrap());
+            } else {
+                b.push_str(line);
+                b.push('\n');
+            }
+            continue;
+        }
+        if let (Some(s), Some(heading)) = (section, line.strip_prefix("## ")) {
+            in_section = heading.contains(s);
+            continue;
+        }
+        if in_section && line.trim_start().starts_with("```toml") {
+            block = Some(String::new());
+        }
+    }
+    assert!(block.is_none(), "an unterminated ```toml block");
+    blocks
 }

@@ -2,11 +2,10 @@
 
 use super::*;
 use crate::output::text::Anchor;
-use crate::scene::caption::{CaptionPlace, CaptionSpec, MAX_CAPTION_SIZE, Template};
+use crate::scene::caption::{
+    CaptionPlace, CaptionSpec, MAX_CAPTION_CHARS, MAX_CAPTION_SIZE, Template,
+};
 use crate::scene::file::CaptionFile;
-
-/// The longest caption text, in characters.
-pub const MAX_CAPTION_CHARS: usize = 1000;
 
 impl Loader<'_> {
     pub(super) fn caption(

@@ -10,29 +10,22 @@ impl Loader<'_> {
         vars: &Variables,
         p: &FieldPath,
     ) -> Result<LightSpec> {
-        let kinds = ["point", "directional", "sphere"];
-        let (needs, forbids): (&[&str], &[&str]) = match l.kind.as_str() {
-            "point" => (
-                &["position", "intensity"],
-                &["direction", "irradiance", "radius"],
-            ),
-            "directional" => (
-                &["direction", "irradiance"],
-                &["position", "intensity", "radius", "parent"],
-            ),
-            "sphere" => (
-                &["position", "radius", "intensity"],
-                &["direction", "irradiance"],
-            ),
-            other => {
-                let mut msg = format!("unknown light kind \"{other}\"");
-                if let Some(m) = did_you_mean(other, kinds) {
-                    msg.push_str(&format!("; did you mean \"{m}\"?"));
-                }
-                msg.push_str(" (expected \"point\", \"directional\" or \"sphere\")");
-                return Err(self.error(&p.key("kind"), msg));
+        let Some(kind) = LIGHT_KINDS.iter().find(|k| k.name == l.kind) else {
+            let other = l.kind.as_str();
+            let names = LIGHT_KINDS.map(|k| k.name);
+            let mut msg = format!("unknown light kind \"{other}\"");
+            if let Some(m) = did_you_mean(other, names) {
+                msg.push_str(&format!("; did you mean \"{m}\"?"));
             }
+            let quoted = names.map(|n| format!("\"{n}\""));
+            msg.push_str(&format!(
+                " (expected {} or {})",
+                quoted[..quoted.len() - 1].join(", "),
+                quoted[quoted.len() - 1]
+            ));
+            return Err(self.error(&p.key("kind"), msg));
         };
+        let (needs, forbids) = (kind.needs, kind.refuses);
         let present = |f: &str| match f {
             "position" => l.position.is_some(),
             "intensity" => l.intensity.is_some(),

@@ -24,45 +24,60 @@ impl Loader<'_> {
                 };
                 let pp = pp.key(kind_name);
                 let space = match params.space.as_deref() {
-                    None | Some("object") => PatternSpace::Object,
-                    Some("world") => PatternSpace::World,
-                    Some(other) => {
-                        return Err(self.error(
-                            &pp.key("space"),
-                            format!("unknown pattern space \"{other}\"; expected \"object\" or \"world\""),
-                        ));
-                    }
+                    None => PatternSpace::Object,
+                    Some(name) => match PATTERN_SPACES.iter().position(|&n| n == name) {
+                        Some(0) => PatternSpace::Object,
+                        Some(_) => PatternSpace::World,
+                        None => {
+                            return Err(self.error(
+                                &pp.key("space"),
+                                format!(
+                                    "unknown pattern space \"{name}\"; expected \"{}\"",
+                                    PATTERN_SPACES.join("\" or \"")
+                                ),
+                            ));
+                        }
+                    },
                 };
-                let only = |field: &str, present: bool, allowed: &[&str]| -> Result<()> {
-                    if present && !allowed.contains(&kind_name) {
+                let present = |field: &str| match field {
+                    "space" => params.space.is_some(),
+                    "axis" => params.axis.is_some(),
+                    "width" => params.width.is_some(),
+                    _ => false,
+                };
+                for (field, kinds) in PATTERN_KIND_PARAMS {
+                    if present(field) && !kinds.contains(&kind_name) {
                         return Err(self.error(
                             &pp.key(field),
                             format!(
                                 "a {kind_name} pattern has no `{field}` (it applies to {})",
-                                allowed.join(" and ")
+                                kinds.join(" and ")
                             ),
                         ));
                     }
-                    Ok(())
-                };
-                only("space", params.space.is_some(), &["checker", "stripes"])?;
-                only("axis", params.axis.is_some(), &["stripes"])?;
-                only("width", params.width.is_some(), &["grid"])?;
+                }
                 let kind = match pf {
                     PatternFile::Checker(_) => PatternKind::Checker { space },
                     PatternFile::Stripes(_) => {
                         let axis = match params.axis.as_deref() {
-                            None | Some("x") => 0,
-                            Some("y") => 1,
-                            Some("z") => 2,
-                            Some(other) => {
-                                return Err(self.error(
-                                    &pp.key("axis"),
-                                    format!("unknown stripe axis \"{other}\"; expected \"x\", \"y\" or \"z\""),
-                                ));
-                            }
+                            None => 0,
+                            Some(name) => STRIPE_AXES.iter().position(|&n| n == name).ok_or_else(
+                                || {
+                                    self.error(
+                                        &pp.key("axis"),
+                                        format!(
+                                            "unknown stripe axis \"{name}\"; expected \"{}\" or \"{}\"",
+                                            STRIPE_AXES[..STRIPE_AXES.len() - 1].join("\", \""),
+                                            STRIPE_AXES[STRIPE_AXES.len() - 1]
+                                        ),
+                                    )
+                                },
+                            )?,
                         };
-                        PatternKind::Stripes { space, axis }
+                        PatternKind::Stripes {
+                            space,
+                            axis: axis as u8,
+                        }
                     }
                     PatternFile::Grid(_) => PatternKind::Grid {
                         width: self.opt_scalar(

@@ -26,17 +26,17 @@ use glam::{DVec3, Vec3};
 
 use super::diagnostic::{Diagnostic, FieldPath, did_you_mean, improve_serde_message, locate};
 use super::file::{
-    CameraFile, LightFile, MaterialFile, ObjectFile, PatternFile, RenderFile, ScaleFile, SceneFile,
-    ShapeFile,
+    CameraFile, LIGHT_KINDS, LightFile, MaterialFile, ObjectFile, PATTERN_KIND_PARAMS,
+    PATTERN_SPACES, PatternFile, RenderFile, STRIPE_AXES, ScaleFile, SceneFile, ShapeFile,
 };
 use super::value::{
     AimTarget, AnimatedScalar, AnimatedVec3, CompiledRotation, RotationFile, ScalarFile,
     ValueError, Variables, VectorFile,
 };
 use super::{
-    AimSpec, CameraSpec, LightKindSpec, LightSpec, MAX_FPS, MAX_FRAME, MAX_FRAMES, MAX_OBJECTS,
-    MAX_SCENE_BYTES, MaterialSpec, ObjectSpec, PatternKind, PatternSpec, ProjectionSpec,
-    RotationSpec, Scene, SceneError, SceneSettings, fnv1a,
+    AimSpec, CameraSpec, DEFAULT_FPS, LightKindSpec, LightSpec, MAX_FPS, MAX_FRAME, MAX_FRAMES,
+    MAX_OBJECTS, MAX_SCENE_BYTES, MaterialSpec, ObjectSpec, PatternKind, PatternSpec,
+    ProjectionSpec, RotationSpec, Scene, SceneError, SceneSettings, fnv1a,
 };
 use crate::geometry::mesh::Mesh;
 use crate::geometry::shape::Shape;
@@ -421,7 +421,7 @@ impl Loader<'_> {
             };
             self.error(&at, e.to_string())
         })?;
-        let fps = r.fps.unwrap_or(24.0);
+        let fps = r.fps.unwrap_or(DEFAULT_FPS);
         if !(fps > 0.0 && fps <= MAX_FPS) {
             return Err(self.error(
                 &key(p, "fps"),
