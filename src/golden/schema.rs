@@ -9,16 +9,9 @@ use super::DEFAULT_FAIL;
 use super::manifest::MAX_GOLDEN_SIZE;
 use crate::render::frame::{MAX_SAMPLES, RenderSettings};
 use crate::scene::reference::{Reference, ReferenceError};
-use crate::scene::schema::{DRAFT, SchemaBuilder, array_of, integer_within, number_within, string};
-
-/// `f32` as the shortest decimal that reads back as it (`0.004`, not `0.004000000189989805`).
-fn decimal(x: f32) -> Value {
-    let shortest: f64 = x
-        .to_string()
-        .parse()
-        .expect("a finite f32 prints as a number");
-    json!(shortest)
-}
+use crate::scene::schema::{
+    DRAFT, SchemaBuilder, array_of, decimal, integer_within, number_within, string,
+};
 
 /// The render size, samples and thresholds a test takes; with the loader's defaults where
 /// `defaults` is set (the `[defaults]` table).

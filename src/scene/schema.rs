@@ -21,6 +21,7 @@
 use serde_json::{Map, Value, json};
 
 use super::file::{LIGHT_KINDS, PATTERN_KIND_PARAMS, PATTERN_SPACES, STRIPE_AXES};
+use super::load::{DEFAULT_JULIA_ITERATIONS, DEFAULT_JULIA_THRESHOLD};
 use super::reference::{Reference, ReferenceError};
 use super::value::Variables;
 use super::{DEFAULT_FPS, MAX_FPS, MAX_FRAME};
@@ -36,6 +37,7 @@ use crate::output::text::Anchor;
 use crate::render::frame::{
     MAX_AO_DISTANCE, MAX_AO_SAMPLES, MAX_DEPTH, MAX_RESOLUTION, MAX_SAMPLES, RenderSettings,
 };
+use crate::render::material::Material;
 use crate::scene::caption::{MAX_CAPTION_CHARS, MAX_CAPTION_SIZE};
 
 /// The JSON Schema dialect of the schemas: draft-07.
@@ -109,6 +111,31 @@ pub fn described(schema: Value, description: &str) -> Value {
         schema["description"] = Value::String(description.to_owned());
         schema
     }
+}
+
+/// `schema` with a default value. A `$ref` is wrapped (`allOf`), since its siblings are ignored.
+pub fn defaulted(schema: Value, default: Value) -> Value {
+    if schema.get("$ref").is_some() {
+        json!({ "default": default, "allOf": [schema] })
+    } else {
+        let mut schema = schema;
+        schema["default"] = default;
+        schema
+    }
+}
+
+/// `f32` as the shortest decimal that reads back as it (`0.8`, not `0.800000011920929`).
+pub fn decimal(x: f32) -> Value {
+    let shortest: f64 = x
+        .to_string()
+        .parse()
+        .expect("a finite f32 prints as a number");
+    json!(shortest)
+}
+
+/// A `Vec3` of `f32`s as three shortest decimals.
+fn decimals(v: glam::Vec3) -> Value {
+    Value::Array(v.to_array().into_iter().map(decimal).collect())
 }
 
 /// A reference to `#/definitions/NAME`.
@@ -391,10 +418,6 @@ fn rotation_key(b: &SchemaBuilder) -> Value {
 /// `[render]`.
 fn render(b: &SchemaBuilder) -> Value {
     let d = RenderSettings::default();
-    let with_default = |mut s: Value, default: Value| {
-        s["default"] = default;
-        s
-    };
     let ao = b.table(
         "ambient_occlusion",
         vec![
@@ -408,34 +431,34 @@ fn render(b: &SchemaBuilder) -> Value {
         vec![
             (
                 "resolution",
-                with_default(
+                defaulted(
                     tuple(integer_within(1, MAX_RESOLUTION.into()), 2),
                     json!([d.width, d.height]),
                 ),
             ),
             (
                 "fps",
-                with_default(number_within(0.0, MAX_FPS), json!(DEFAULT_FPS)),
+                defaulted(number_within(0.0, MAX_FPS), json!(DEFAULT_FPS)),
             ),
             ("frames", tuple(integer_within(0, MAX_FRAME), 2)),
             (
                 "samples",
-                with_default(integer_within(1, MAX_SAMPLES.into()), json!(d.samples)),
+                defaulted(integer_within(1, MAX_SAMPLES.into()), json!(d.samples)),
             ),
             (
                 "max_depth",
-                with_default(integer_within(0, MAX_DEPTH.into()), json!(d.max_depth)),
+                defaulted(integer_within(0, MAX_DEPTH.into()), json!(d.max_depth)),
             ),
             (
                 "seed",
-                with_default(integer_within(0, u64::MAX), json!(d.seed)),
+                defaulted(integer_within(0, u64::MAX), json!(d.seed)),
             ),
             ("output", string()),
             ("background", definition("vector3")),
             ("ambient", definition("vector3")),
             (
                 "exposure",
-                with_default(
+                defaulted(
                     number_within(-f64::from(MAX_EXPOSURE), f64::from(MAX_EXPOSURE)),
                     json!(0),
                 ),
@@ -443,7 +466,7 @@ fn render(b: &SchemaBuilder) -> Value {
             ("ambient_occlusion", ao),
             (
                 "transparent_background",
-                with_default(boolean(), json!(d.transparent_background)),
+                defaulted(boolean(), json!(d.transparent_background)),
             ),
         ],
         &[],
@@ -549,18 +572,21 @@ fn material(b: &SchemaBuilder) -> Value {
             ("grid", params("grid")),
         ],
     );
+    let d = Material::default();
+    let scalar = |x: f32| defaulted(definition("scalar"), decimal(x));
+    let vector = |v: glam::Vec3| defaulted(definition("vector3"), decimals(v));
     b.table(
         "[materials.NAME]",
         vec![
-            ("albedo", definition("vector3")),
+            ("albedo", vector(d.albedo)),
             ("pattern", pattern),
-            ("specular", definition("scalar")),
-            ("shininess", definition("scalar")),
-            ("mirror", definition("scalar")),
-            ("mirror_tint", definition("vector3")),
-            ("transmission", definition("scalar")),
-            ("ior", definition("scalar")),
-            ("emission", definition("vector3")),
+            ("specular", scalar(d.specular)),
+            ("shininess", scalar(d.shininess)),
+            ("mirror", scalar(d.mirror)),
+            ("mirror_tint", vector(d.mirror_tint)),
+            ("transmission", scalar(d.transmission)),
+            ("ior", scalar(d.ior)),
+            ("emission", vector(d.emission)),
         ],
         &[],
     )
@@ -661,12 +687,21 @@ fn shape(b: &SchemaBuilder) -> Value {
                     "julia",
                     vec![
                         ("c_wxyz", definition("vector4")),
-                        ("iterations", integer_within(1, MAX_JULIA_ITERATIONS.into())),
+                        (
+                            "iterations",
+                            defaulted(
+                                integer_within(1, MAX_JULIA_ITERATIONS.into()),
+                                json!(DEFAULT_JULIA_ITERATIONS),
+                            ),
+                        ),
                         (
                             "threshold",
-                            number_within(
-                                f64::from(MIN_JULIA_THRESHOLD),
-                                f64::from(MAX_JULIA_THRESHOLD),
+                            defaulted(
+                                number_within(
+                                    f64::from(MIN_JULIA_THRESHOLD),
+                                    f64::from(MAX_JULIA_THRESHOLD),
+                                ),
+                                json!(DEFAULT_JULIA_THRESHOLD),
                             ),
                         ),
                         ("slice", slice),

@@ -18,6 +18,11 @@ mod material;
 mod object;
 mod shape;
 
+/// The Julia set's defaults, for the JSON Schema.
+pub use julia::{
+    DEFAULT_ITERATIONS as DEFAULT_JULIA_ITERATIONS, DEFAULT_THRESHOLD as DEFAULT_JULIA_THRESHOLD,
+};
+
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
