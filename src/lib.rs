@@ -8,6 +8,7 @@
 //!   classic lecture on orientation interpolation, position curves, keyframe tracks, formulas.
 //! - [`geometry`] and [`render`]: shapes (analytic, meshes, the quaternion Julia set), the
 //!   two-level BVH, camera, materials, lights, the Whitted integrator, the film.
+//! - [`sim`]: rigid bodies, colliders and the bake (physics on its own, beside `interp`).
 //! - [`scene`]: the TOML scene file, validated with file positions, and `Scene::at(frame)`.
 //! - [`output`]: PNG and EXR with provenance metadata, frame lists and shards.
 //! - [`pipeline`]: one frame, one way (evaluate, render, caption, write), for every command.
@@ -49,3 +50,4 @@ pub mod output;
 pub mod pipeline;
 pub mod render;
 pub mod scene;
+pub mod sim;

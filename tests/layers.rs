@@ -2,7 +2,7 @@
 //! references into the crate are collected, and each must go down the layers or stay inside its
 //! own top module.
 //!
-//! The layers, bottom up: 1. `interp`, `geometry`; 2. `render`; 3. `scene`, `output`;
+//! The layers, bottom up: 1. `interp`, `geometry`, `sim`; 2. `render`; 3. `scene`, `output`;
 //! 4. `pipeline` (absent from a tree is fine); 5. `golden`; 6. `cli`; `lib.rs` and `main.rs` sit
 //! on top and are not checked. A module imports only from layers below it or from itself; two
 //! modules of one layer may import each other in one direction at most.
@@ -32,7 +32,7 @@ use std::path::Path;
 
 /// The layers, bottom up; the modules of one entry share a layer.
 const LAYERS: &[&[&str]] = &[
-    &["interp", "geometry"],
+    &["interp", "geometry", "sim"],
     &["render"],
     &["scene", "output"],
     &["pipeline"],
