@@ -480,3 +480,57 @@ fn bad_input_has_typed_errors() {
     ));
     println!("{}", body(&|b| b.mass = -1.0));
 }
+
+#[test]
+fn balls_bounce_and_rest_on_box_and_mesh_colliders() {
+    // The same drop onto the top face of a box collider (y = 0) and onto a mesh floor: the
+    // impact is found by sampling and bisection, so the first apex matches h e² to the
+    // bisection's rounding, and the ball rests at y = r.
+    let mut floor = Vec::new();
+    for i in -4..4 {
+        for j in -4..4 {
+            let (x, z) = (i as f64, j as f64);
+            let a = DVec3::new(x, 0.0, z);
+            let b = DVec3::new(x + 1.0, 0.0, z);
+            let c = DVec3::new(x + 1.0, 0.0, z + 1.0);
+            let d = DVec3::new(x, 0.0, z + 1.0);
+            floor.push([a, c, b]);
+            floor.push([a, d, c]);
+        }
+    }
+    let colliders = [
+        Collider::Box {
+            centre: DVec3::new(0.0, -0.5, 0.0),
+            rotation: DQuat::IDENTITY,
+            half_extents: DVec3::new(3.0, 0.5, 3.0),
+        },
+        Collider::mesh(&floor).unwrap(),
+    ];
+    let b = exact_bounce(1.0, 0.8);
+    for c in colliders {
+        let mut w = ball_world(1.0, 0.3, 0.0);
+        w.colliders = vec![c];
+        let track = &w.bake(6.0).unwrap()[0];
+        let (t1, v1) = b.impacts[0];
+        let (p, _) = track.sample(t1 + v1 / G);
+        let apex = p.y - R;
+        assert!((apex - 0.64).abs() < 1e-9, "{apex}");
+        let mut worst = 0.0f64;
+        for f in 0..=720 {
+            let t = f as f64 / 120.0;
+            worst = worst.max((track.sample(t).0.y - exact_y(&b, 1.0, t)).abs());
+        }
+        let last = track.samples.last().unwrap();
+        println!(
+            "ball on {}: first apex error {:.3e} m, max error {worst:.3e} m, final y − r = {:.3e}",
+            match w.colliders[0] {
+                Collider::Box { .. } => "a box",
+                _ => "a mesh",
+            },
+            apex - 0.64,
+            last.position.y - R
+        );
+        assert!(worst < 1e-6);
+        assert!((last.position.y - R).abs() < 1e-12);
+    }
+}
