@@ -29,6 +29,7 @@ use inbetween::interp::vector::VectorMode;
 use inbetween::output::text::Anchor;
 use inbetween::scene::Scene;
 use inbetween::scene::reference::Reference;
+use inbetween::sim::rigid::Integrator;
 
 mod common;
 use common::toml_blocks;
@@ -108,6 +109,11 @@ fn scene_probes() -> Vec<(&'static str, String)> {
             "[camera]\nposition = { interpolate = \"linear\", keys = [ { t = 0, value = [0, 0, 5], zzz_unknown = 1 } ] }\n"
                 .to_owned(),
         ),
+        (
+            "[simulation]",
+            format!("{CAMERA}[simulation]\nzzz_unknown = 1\n"),
+        ),
+        ("[objects.body]", object("body = { zzz_unknown = 1 }")),
         ("rotation", object("rotate = { zzz_unknown = 1 }")),
         (
             "rotation key",
@@ -213,6 +219,7 @@ fn accepted() -> BTreeMap<String, BTreeSet<String>> {
     add("easing", names(&Easing::NAMES));
     add("extrapolate", names(&Extrapolation::NAMES));
     add("anchor", names(&Anchor::NAMES));
+    add("integrator", names(&Integrator::NAMES));
     add(
         "functions",
         names(&[expr::UNARY_FUNCTIONS, expr::BINARY_FUNCTIONS].concat()),
@@ -333,6 +340,7 @@ fn constants() -> BTreeMap<&'static str, Vec<f64>> {
         ("MAX_CAPTION_SIZE", vec![MAX_CAPTION_SIZE]),
         ("MAX_CAPTION_CHARS", vec![MAX_CAPTION_CHARS as f64]),
         ("MAX_KEY_TIME", vec![MAX_KEY_TIME]),
+        ("MAX_STEP", vec![inbetween::sim::world::MAX_STEP]),
         ("MIN_KEY_SPACING", vec![MIN_KEY_SPACING]),
         (
             "MAX_GOLDEN_SIZE",

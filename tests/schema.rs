@@ -419,6 +419,15 @@ fn scene_contexts() -> Vec<(&'static str, Vec<String>)> {
             vec!["/definitions/shape/properties/julia/properties/slice"],
         ),
         ("[[captions]]", vec!["/definitions/caption"]),
+        ("[simulation]", vec!["/properties/simulation"]),
+        (
+            "[objects.body]",
+            vec!["/definitions/object/properties/body"],
+        ),
+        (
+            "integrator",
+            vec!["/definitions/object/properties/body/properties/integrator"],
+        ),
         ("anchor", vec!["/definitions/caption/properties/anchor"]),
         ("rotation", vec!["/definitions/rotation"]),
         ("rotation key", vec!["/definitions/rotationKey"]),

@@ -372,6 +372,19 @@ impl Scene {
             None => DVec3::ONE,
         };
         let s = DMat3::from_diagonal(scale);
+        if let Some(b) = o.body {
+            // A body: its baked centre of mass and orientation (world space, no parent).
+            let body = &self.bodies[b];
+            let (com, q) = body.track.sample(now.t);
+            let world = DAffine3::from_mat3_translation(
+                DMat3::from_quat(q) * s,
+                com + q * body.origin_in_body,
+            );
+            return Ok(Placed {
+                world,
+                rotation: Some(q),
+            });
+        }
         let placed = match &o.rotate {
             RotationSpec::Rotation(r) => {
                 let orientation = r

@@ -68,6 +68,56 @@ pub struct SceneFile {
     /// Text burned into the frames.
     #[serde(default)]
     pub captions: Vec<CaptionFile>,
+    /// The physics of the objects with a `body`: needed once any object has one.
+    pub simulation: Option<SimulationFile>,
+}
+
+/// `[simulation]`: the fixed step and the gravity of every body's simulation, and which engine
+/// runs it. The bodies are simulated once, at load, from t = 0 to the last frame (the bake).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationFile {
+    /// Seconds (default 1/240), independent of fps; at most one frame.
+    pub step: Option<f64>,
+    /// m/s², world frame (default `[0, -9.81, 0]`).
+    pub gravity: Option<[f64; 3]>,
+    /// `"inbetween"` (the default: our integrators).
+    pub engine: Option<String>,
+}
+
+/// The simulation engines (`[simulation] engine`); index 0 is the default.
+pub const ENGINES: [&str; 1] = ["inbetween"];
+
+/// `[objects.body]`: the object is a rigid body, moved by the simulation from its `translate`
+/// and `rotate` (constants: the state at t = 0).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFile {
+    /// kg; or `density`.
+    pub mass: Option<f64>,
+    /// kg/m³, with the shape's volume; or `mass`.
+    pub density: Option<f64>,
+    /// Principal moments about the centre of mass along the object's axes, kg m² (default:
+    /// from the shape and the mass).
+    pub inertia: Option<[f64; 3]>,
+    /// m/s, world frame, at t = 0 (default zero).
+    pub velocity: Option<[f64; 3]>,
+    /// deg/s, world frame, at t = 0 (default zero).
+    pub angular_velocity_deg: Option<[f64; 3]>,
+    /// `"implicit-midpoint"` (default), `"symplectic-euler"` or `"explicit-euler"`.
+    pub integrator: Option<String>,
+    /// Against the colliders, 0 to 1 (default 0.5).
+    pub restitution: Option<f64>,
+    /// Coulomb coefficient against the colliders (default 0.5).
+    pub friction: Option<f64>,
+    /// `c1` of the drag force `-c1 v`, N s/m (default 0).
+    pub linear_drag: Option<f64>,
+    /// `c2` of the drag force `-c2 |v| v`, N s²/m² (default 0).
+    pub quadratic_drag: Option<f64>,
+    /// An extra force through the centre of mass, world frame, N; animated.
+    pub force: Option<VectorFile>,
+    /// An extra torque, world frame, N m; animated.
+    pub torque: Option<VectorFile>,
 }
 
 /// `[[captions]]`: a text label burned into every frame (or the frames of `frames`), either
@@ -303,6 +353,11 @@ pub struct ObjectFile {
     pub scale: Option<ScaleFile>,
     /// Hidden objects still carry their children (default `true`).
     pub visible: Option<bool>,
+    /// A rigid body, moved by the `[simulation]`.
+    pub body: Option<BodyFile>,
+    /// A static collider of the simulation's bodies (plane, box, sphere or mesh; default
+    /// `false`).
+    pub collider: Option<bool>,
 }
 
 /// A shape in object space (ARCHITECTURE.md: Contracts, the scene file).

@@ -138,6 +138,8 @@ pub struct Scene {
     /// The Julia sets, whose parameters move: their shapes are rebuilt per frame.
     pub(crate) julia: Vec<JuliaSpec>,
     pub(crate) captions: Vec<caption::CaptionSpec>,
+    /// The baked rigid bodies (`ObjectSpec::body` indexes them).
+    pub(crate) bodies: Vec<BodySpec>,
 }
 
 /// One object's place at one frame, in f64 (what `inbetween sample` prints).
@@ -243,6 +245,16 @@ pub(crate) struct ObjectSpec {
     pub scale: Option<AnimatedVec3>,
     pub visible: bool,
     pub path: FieldPath,
+    /// Moved by the simulation: an index into `Scene::bodies` (set once the bake is done).
+    pub body: Option<usize>,
+}
+
+/// A baked rigid body: its centre of mass and orientation over time, and where the object's
+/// origin sits in the body's frame (minus the centre of mass in scaled object space).
+#[derive(Debug, Clone)]
+pub(crate) struct BodySpec {
+    pub track: std::sync::Arc<crate::sim::track::BodyTrack>,
+    pub origin_in_body: glam::DVec3,
 }
 
 /// `[camera] orbit` (see [`file::OrbitFile`]).

@@ -20,8 +20,10 @@
 
 use serde_json::{Map, Value, json};
 
-use super::file::{LIGHT_KINDS, PATTERN_KIND_PARAMS, PATTERN_SPACES, STRIPE_AXES};
-use super::load::{DEFAULT_JULIA_ITERATIONS, DEFAULT_JULIA_THRESHOLD};
+use super::file::{ENGINES, LIGHT_KINDS, PATTERN_KIND_PARAMS, PATTERN_SPACES, STRIPE_AXES};
+use super::load::{
+    DEFAULT_GRAVITY, DEFAULT_JULIA_ITERATIONS, DEFAULT_JULIA_THRESHOLD, DEFAULT_STEP,
+};
 use super::reference::{Reference, ReferenceError};
 use super::value::Variables;
 use super::{DEFAULT_FPS, MAX_FPS, MAX_FRAME};
@@ -39,6 +41,8 @@ use crate::render::frame::{
 };
 use crate::render::material::Material;
 use crate::scene::caption::{MAX_CAPTION_CHARS, MAX_CAPTION_SIZE};
+use crate::sim::rigid::Integrator;
+use crate::sim::world::MAX_STEP;
 
 /// The JSON Schema dialect of the schemas: draft-07.
 pub const DRAFT: &str = "http://json-schema.org/draft-07/schema#";
@@ -234,6 +238,7 @@ pub fn scene_schema_from(reference: &Reference) -> Value {
             ("materials", map_of(definition("material"))),
             ("objects", array_of(definition("object"), 0)),
             ("captions", array_of(definition("caption"), 0)),
+            ("simulation", simulation(&b)),
         ],
         &["camera"],
     );
@@ -605,9 +610,65 @@ fn object(b: &SchemaBuilder) -> Value {
             ("rotate", definition("rotation")),
             ("scale", any_of(vec![number(), definition("vector3")])),
             ("visible", boolean()),
+            ("body", body(b)),
+            ("collider", boolean()),
         ],
         &["name"],
     )
+}
+
+/// `[simulation]`.
+fn simulation(b: &SchemaBuilder) -> Value {
+    b.table(
+        "[simulation]",
+        vec![
+            (
+                "step",
+                defaulted(number_within(0.0, MAX_STEP), json!(DEFAULT_STEP)),
+            ),
+            (
+                "gravity",
+                defaulted(tuple(number(), 3), json!(DEFAULT_GRAVITY)),
+            ),
+            (
+                "engine",
+                defaulted(b.names("[simulation]", &ENGINES), json!(ENGINES[0])),
+            ),
+        ],
+        &[],
+    )
+}
+
+/// `[objects.body]`.
+fn body(b: &SchemaBuilder) -> Value {
+    let non_negative = || json!({ "type": "number", "minimum": 0 });
+    let mut body = b.table(
+        "[objects.body]",
+        vec![
+            ("mass", number()),
+            ("density", number()),
+            ("inertia", tuple(number(), 3)),
+            ("velocity", tuple(number(), 3)),
+            ("angular_velocity_deg", tuple(number(), 3)),
+            (
+                "integrator",
+                defaulted(
+                    b.names("integrator", &Integrator::NAMES),
+                    json!(Integrator::default().name()),
+                ),
+            ),
+            ("restitution", number_within(0.0, 1.0)),
+            ("friction", non_negative()),
+            ("linear_drag", non_negative()),
+            ("quadratic_drag", non_negative()),
+            ("force", definition("vector3")),
+            ("torque", definition("vector3")),
+        ],
+        &[],
+    );
+    body["oneOf"] = json!([{ "required": ["mass"] }, { "required": ["density"] }]);
+    body["x-taplo"] = json!({ "initKeys": ["mass"] });
+    body
 }
 
 /// `shape = { KIND = { ... } }`.

@@ -10,6 +10,7 @@
 //!
 //! Nothing is rendered or written: a bad scene fails before any frame.
 
+mod body;
 mod camera;
 mod caption;
 mod julia;
@@ -18,7 +19,8 @@ mod material;
 mod object;
 mod shape;
 
-/// The Julia set's defaults, for the JSON Schema.
+/// The simulation's and the Julia set's defaults, for the JSON Schema.
+pub use body::{DEFAULT_GRAVITY, DEFAULT_STEP};
 pub use julia::{
     DEFAULT_ITERATIONS as DEFAULT_JULIA_ITERATIONS, DEFAULT_THRESHOLD as DEFAULT_JULIA_THRESHOLD,
 };
@@ -334,6 +336,8 @@ impl Loader<'_> {
             objects.push(self.object(o, shape, material, &object_names, &vars, &p)?);
         }
 
+        let bodies = self.simulation(file, &mut objects, &vars, &variables, &settings, &shapes)?;
+
         let camera = self.camera(&file.camera, &object_names, &vars, &root.key("camera"))?;
 
         let mut lights = Vec::new();
@@ -382,6 +386,7 @@ impl Loader<'_> {
             ambient,
             julia,
             captions,
+            bodies,
         };
         // Julia sets were placeholders until the scene could be sampled: their first frame's.
         if !scene.julia.is_empty() {

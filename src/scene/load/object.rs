@@ -124,6 +124,7 @@ impl Loader<'_> {
             scale,
             visible: o.visible.unwrap_or(true),
             path: p.clone(),
+            body: None,
         })
     }
 }
