@@ -29,6 +29,18 @@ pub(crate) enum Piece {
     Time(usize),
     /// A `[variables]` entry (its index) with this many decimals.
     Variable(usize, usize),
+    /// A body's (index into `Scene::bodies`) mechanical energy, J, with this many decimals.
+    Energy(usize, usize),
+    /// A body's energy change since t = 0, per cent of its energy at t = 0.
+    EnergyDrift(usize, usize),
+}
+
+/// What a caption may show of a body at a time: its mechanical energy (kinetic plus potential,
+/// J) and that energy's change since t = 0, per cent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BodyReadout {
+    pub energy: f64,
+    pub drift_percent: f64,
 }
 
 /// A caption's text, parsed.
@@ -41,9 +53,15 @@ pub(crate) struct Template {
 const MAX_DECIMALS: usize = 9;
 
 impl Template {
-    /// Parses `text`, naming variables by `variables` (the scene's `[variables]`, in order).
-    /// The error says what is wrong with which placeholder.
-    pub(crate) fn parse(text: &str, variables: &[String]) -> Result<Self, String> {
+    /// Parses `text`, naming variables by `variables` (the scene's `[variables]`, in order) and
+    /// bodies by `bodies` (the names of the objects with a body, in `Scene::bodies` order:
+    /// `{NAME.energy}`, `{NAME.energy_drift}`). The error says what is wrong with which
+    /// placeholder.
+    pub(crate) fn parse(
+        text: &str,
+        variables: &[String],
+        bodies: &[String],
+    ) -> Result<Self, String> {
         let mut pieces = Vec::new();
         let mut literal = String::new();
         let mut chars = text.chars().peekable();
@@ -74,7 +92,7 @@ impl Template {
                     if !literal.is_empty() {
                         pieces.push(Piece::Literal(std::mem::take(&mut literal)));
                     }
-                    pieces.push(Self::placeholder(&inner, variables)?);
+                    pieces.push(Self::placeholder(&inner, variables, bodies)?);
                 }
                 c => literal.push(c),
             }
@@ -85,7 +103,7 @@ impl Template {
         Ok(Self { pieces })
     }
 
-    fn placeholder(inner: &str, variables: &[String]) -> Result<Piece, String> {
+    fn placeholder(inner: &str, variables: &[String], bodies: &[String]) -> Result<Piece, String> {
         let (name, format) = match inner.split_once(':') {
             Some((n, f)) => (n.trim(), Some(f.trim())),
             None => (inner.trim(), None),
@@ -112,11 +130,34 @@ impl Template {
             "frame" if decimals.is_none() => Ok(Piece::Frame),
             "frame" => Err("`{frame}` is a whole number and takes no format".to_owned()),
             "t" => Ok(Piece::Time(decimals.unwrap_or(2))),
+            _ if name.ends_with(".energy") || name.ends_with(".energy_drift") => {
+                let (object, what) = name.rsplit_once('.').expect("ends with a dotted name");
+                let Some(k) = bodies.iter().position(|b| b == object) else {
+                    return Err(format!(
+                        "`{{{inner}}}`: \"{object}\" is no body (bodies: {})",
+                        if bodies.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            bodies.join(", ")
+                        }
+                    ));
+                };
+                let d = decimals.unwrap_or(2);
+                Ok(if what == "energy" {
+                    Piece::Energy(k, d)
+                } else {
+                    Piece::EnergyDrift(k, d)
+                })
+            }
             _ => match variables.iter().position(|v| v == name) {
                 Some(i) => Ok(Piece::Variable(i, decimals.unwrap_or(2))),
                 None => {
                     let mut known = vec!["frame".to_owned(), "t".to_owned()];
                     known.extend(variables.iter().cloned());
+                    for b in bodies {
+                        known.push(format!("{b}.energy"));
+                        known.push(format!("{b}.energy_drift"));
+                    }
                     Err(format!(
                         "`{{{inner}}}` names nothing: a caption may show {}",
                         known
@@ -131,7 +172,13 @@ impl Template {
     }
 
     /// The text at a frame.
-    pub(crate) fn fill(&self, frame: u64, t: f64, variables: &[f64]) -> String {
+    pub(crate) fn fill(
+        &self,
+        frame: u64,
+        t: f64,
+        variables: &[f64],
+        bodies: &[BodyReadout],
+    ) -> String {
         let mut out = String::new();
         for p in &self.pieces {
             match p {
@@ -145,6 +192,14 @@ impl Template {
                 Piece::Variable(i, d) => {
                     let v = variables.get(*i).copied().unwrap_or(f64::NAN);
                     let _ = write!(out, "{:.*}", d, clean(v, *d));
+                }
+                Piece::Energy(k, d) => {
+                    let v = bodies.get(*k).map_or(f64::NAN, |b| b.energy);
+                    let _ = write!(out, "{:.*}", d, clean(v, *d));
+                }
+                Piece::EnergyDrift(k, d) => {
+                    let v = bodies.get(*k).map_or(f64::NAN, |b| b.drift_percent);
+                    let _ = write!(out, "{:+.*}", d, clean(v, *d));
                 }
             }
         }
@@ -192,20 +247,28 @@ mod tests {
         let t = Template::parse(
             "frame {frame}, t = {t} s, {seconds:.0} s, w {w:.3}",
             &vars(),
+            &[],
         )
         .unwrap();
         assert_eq!(
-            t.fill(12, 0.5, &[59.6, 1.0 / 3.0]),
+            t.fill(12, 0.5, &[59.6, 1.0 / 3.0], &[]),
             "frame 12, t = 0.50 s, 60 s, w 0.333"
         );
-        let t = Template::parse("{{braces}} {t:.1}", &vars()).unwrap();
-        assert_eq!(t.fill(0, -0.0001, &[0.0, 0.0]), "{braces} 0.0");
-        assert_eq!(t.fill(0, 2.25, &[]), "{braces} 2.2");
+        let t = Template::parse("{{braces}} {t:.1}", &vars(), &[]).unwrap();
+        assert_eq!(t.fill(0, -0.0001, &[0.0, 0.0], &[]), "{braces} 0.0");
+        assert_eq!(t.fill(0, 2.25, &[], &[]), "{braces} 2.2");
         assert_eq!(
-            Template::parse("slerp", &[]).unwrap().fill(3, 0.0, &[]),
+            Template::parse("slerp", &[], &[])
+                .unwrap()
+                .fill(3, 0.0, &[], &[]),
             "slerp"
         );
-        assert_eq!(Template::parse("", &[]).unwrap().fill(3, 0.0, &[]), "");
+        assert_eq!(
+            Template::parse("", &[], &[])
+                .unwrap()
+                .fill(3, 0.0, &[], &[]),
+            ""
+        );
     }
 
     #[test]
@@ -221,9 +284,25 @@ mod tests {
             ("{t", "is not closed"),
             ("a } b", "lone `}`"),
         ] {
-            let e = Template::parse(text, &vars()).unwrap_err();
+            let e = Template::parse(text, &vars(), &[]).unwrap_err();
             assert!(e.contains(expect), "{text}: {e}");
         }
+    }
+
+    #[test]
+    fn bodies_show_their_energy_and_its_drift() {
+        let bodies = ["top".to_owned()];
+        let t =
+            Template::parse("E {top.energy:.3} J, {top.energy_drift:.1} %", &[], &bodies).unwrap();
+        let readout = BodyReadout {
+            energy: 19.7392,
+            drift_percent: 9.84,
+        };
+        assert_eq!(t.fill(0, 0.0, &[], &[readout]), "E 19.739 J, +9.8 %");
+        let e = Template::parse("{ball.energy}", &[], &bodies).unwrap_err();
+        assert!(e.contains("\"ball\" is no body (bodies: top)"), "{e}");
+        let e = Template::parse("{energy}", &[], &bodies).unwrap_err();
+        assert!(e.contains("{top.energy}, {top.energy_drift}"), "{e}");
     }
 
     #[test]

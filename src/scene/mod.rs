@@ -257,6 +257,21 @@ pub(crate) struct BodySpec {
     pub origin_in_body: glam::DVec3,
 }
 
+impl BodySpec {
+    /// The body's mechanical energy at `t` and its change since t = 0, at the bake's
+    /// resolution (the last sample at or before `t`; before the first, the first).
+    pub(crate) fn readout(&self, t: f64) -> caption::BodyReadout {
+        let samples = &self.track.samples;
+        let i = samples.partition_point(|s| s.t <= t).saturating_sub(1);
+        let energy = |i: usize| self.track.kinetic_energy(i) + self.track.potential_energy(i);
+        let (e0, e) = (energy(0), energy(i));
+        caption::BodyReadout {
+            energy: e,
+            drift_percent: 100.0 * (e - e0) / e0.abs(),
+        }
+    }
+}
+
 /// `[camera] orbit` (see [`file::OrbitFile`]).
 #[derive(Debug, Clone)]
 pub(crate) struct OrbitSpec {

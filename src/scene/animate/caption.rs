@@ -30,6 +30,7 @@ impl Scene {
         }
         let now: Instant = self.instant_at(frame)?;
         let placed = self.place_all(&now, frame)?;
+        let bodies: Vec<_> = self.bodies.iter().map(|b| b.readout(now.t)).collect();
         let mut out = Vec::with_capacity(self.captions.len());
         for (i, c) in self.captions.iter().enumerate() {
             if let Some([first, last]) = c.frames
@@ -51,7 +52,7 @@ impl Scene {
                 }
             };
             out.push(Caption {
-                text: c.template.fill(frame, now.t, now.vars()),
+                text: c.template.fill(frame, now.t, now.vars(), &bodies),
                 at,
                 anchor: c.anchor,
                 size: c.size,

@@ -13,6 +13,7 @@ impl Loader<'_> {
         c: &CaptionFile,
         names: &HashMap<&str, usize>,
         vars: &Variables,
+        bodies: &[String],
         p: &FieldPath,
     ) -> Result<CaptionSpec> {
         if c.text.chars().count() > MAX_CAPTION_CHARS {
@@ -21,8 +22,8 @@ impl Loader<'_> {
                 format!("a caption has at most {MAX_CAPTION_CHARS} characters"),
             ));
         }
-        let template =
-            Template::parse(&c.text, vars.extra()).map_err(|e| self.error(&p.key("text"), e))?;
+        let template = Template::parse(&c.text, vars.extra(), bodies)
+            .map_err(|e| self.error(&p.key("text"), e))?;
         let place = match (&c.object, c.at) {
             (Some(_), Some(_)) => {
                 return Err(self.error(

@@ -346,10 +346,17 @@ impl Loader<'_> {
             lights.push(self.light(l, &object_names, &vars, &p)?);
         }
 
+        // The bodies' names in `Scene::bodies` order, for captions' `{NAME.energy}`.
+        let mut body_names = vec![String::new(); bodies.len()];
+        for o in &objects {
+            if let Some(k) = o.body {
+                body_names[k] = o.name.clone();
+            }
+        }
         let mut captions = Vec::new();
         for (i, c) in file.captions.iter().enumerate() {
             let p = root.key("captions").index(i);
-            captions.push(self.caption(c, &object_names, &vars, &p)?);
+            captions.push(self.caption(c, &object_names, &vars, &body_names, &p)?);
         }
 
         let order = self.evaluation_order(&objects, &file.objects)?;
