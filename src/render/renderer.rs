@@ -22,6 +22,13 @@ use crate::geometry::shape::Shape;
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RenderStats {
     pub rays: RayCounts,
+    /// Distance-estimate evaluations of ray marching (the Julia set's sphere tracing, every ray
+    /// kind; [`Cost::steps`] summed over the film), counted per pixel and summed per row.
+    pub estimates: u64,
+    /// Pixels traced (width × height).
+    pub pixels: u64,
+    /// Worker threads of the pool the frame was traced on.
+    pub threads: usize,
     /// Building the top-level BVH.
     pub accel_build: Duration,
     /// Tracing all pixels.
@@ -33,6 +40,29 @@ impl RenderStats {
     pub fn rays_per_second(&self) -> f64 {
         self.rays.total() as f64 / self.trace.as_secs_f64().max(1e-9)
     }
+
+    /// The mean number of distance-estimate evaluations per pixel (all its samples and rays).
+    pub fn estimates_per_pixel(&self) -> f64 {
+        self.estimates as f64 / self.pixels.max(1) as f64
+    }
+
+    /// The thread time of tracing per distance-estimate evaluation (trace time × threads /
+    /// evaluations), `None` without evaluations. An upper bound of one evaluation's cost: it
+    /// also holds everything else a ray does (camera, TLAS, normals, shading), which in a
+    /// frame of the Julia set alone is about a tenth of the time.
+    pub fn time_per_estimate(&self) -> Option<Duration> {
+        (self.estimates > 0).then(|| {
+            self.trace
+                .mul_f64(self.threads.max(1) as f64 / self.estimates as f64)
+        })
+    }
+}
+
+/// What a row adds to the frame's statistics: rays by kind and distance-estimate evaluations.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowCounts {
+    rays: RayCounts,
+    estimates: u64,
 }
 
 /// Per-pixel debug values, when asked for.
@@ -128,11 +158,12 @@ pub fn render_cancellable(
 
     let trace_start = Instant::now();
     // `None` when the row was skipped because the render was cancelled.
-    let row = |y: usize, out: &mut [Vec4], mut aux_row: Option<&mut [Aux]>| -> Option<RayCounts> {
+    let row = |y: usize, out: &mut [Vec4], mut aux_row: Option<&mut [Aux]>| -> Option<RowCounts> {
         if cancelled() {
             return None;
         }
         let mut counts = RayCounts::default();
+        let mut estimates = 0u64;
         let n = settings.samples;
         let inv_n = 1.0 / n as f32;
         for (x, px) in out.iter_mut().enumerate() {
@@ -173,6 +204,7 @@ pub fn render_cancellable(
                     }
                 }
             }
+            estimates += u64::from(cost.steps);
             // Premultiplied: a background sample is (background, 1), or (0, 0) when transparent.
             *px = (sum * inv_n).extend(opaque as f32 * inv_n);
             if let Some(aux_row) = aux_row.as_deref_mut() {
@@ -186,12 +218,16 @@ pub fn render_cancellable(
                 };
             }
         }
-        Some(counts)
+        Some(RowCounts {
+            rays: counts,
+            estimates,
+        })
     };
 
     // A skipped row is a `None`, on which try_reduce stops early; rows in progress finish.
-    let sum = |mut a: RayCounts, b: RayCounts| {
-        a.add(&b);
+    let sum = |mut a: RowCounts, b: RowCounts| {
+        a.rays.add(&b.rays);
+        a.estimates += b.estimates;
         Some(a)
     };
     let rays = if want_aux {
@@ -199,14 +235,14 @@ pub fn render_cancellable(
             .zip(aux.par_chunks_mut(w))
             .enumerate()
             .map(|(y, (out, a))| row(y, out, Some(a)))
-            .try_reduce(RayCounts::default, sum)
+            .try_reduce(RowCounts::default, sum)
     } else {
         rgba.par_chunks_mut(w)
             .enumerate()
             .map(|(y, out)| row(y, out, None))
-            .try_reduce(RayCounts::default, sum)
+            .try_reduce(RowCounts::default, sum)
     };
-    let Some(rays) = rays else {
+    let Some(RowCounts { rays, estimates }) = rays else {
         return Err(RenderError::Cancelled);
     };
     let trace = trace_start.elapsed();
@@ -250,6 +286,9 @@ pub fn render_cancellable(
         film,
         RenderStats {
             rays,
+            estimates,
+            pixels: (w * h) as u64,
+            threads: rayon::current_num_threads(),
             accel_build,
             trace,
         },

@@ -97,6 +97,13 @@ pub fn render_frames(
                 rendered.stats.rays_per_second() / 1e6,
                 rendered.stats.accel_build.as_secs_f64() * 1e3
             ));
+            if let Some(each) = rendered.stats.time_per_estimate() {
+                line.push_str(&format!(
+                    ", {:.1} distance estimates per pixel, at most {:.0} ns each",
+                    rendered.stats.estimates_per_pixel(),
+                    each.as_secs_f64() * 1e9
+                ));
+            }
         }
         report(line)?;
         progress();
