@@ -35,6 +35,14 @@ pub struct Cost {
     pub steps: u32,
 }
 
+impl std::ops::AddAssign for Cost {
+    fn add_assign(&mut self, o: Cost) {
+        self.nodes += o.nodes;
+        self.primitives += o.primitives;
+        self.steps += o.steps;
+    }
+}
+
 impl Cost {
     /// One number for the heat map.
     pub fn total(&self) -> u32 {

@@ -13,11 +13,12 @@ use glam::{Vec2, Vec3, Vec3A};
 
 use super::dims;
 use super::frame::{Frame, RenderSettings};
-use super::light::orthonormal_basis;
+use super::light::{LightSample, orthonormal_basis};
 use super::material::{Material, fresnel_dielectric, reflect, refract};
 use super::sampler::SampleKey;
-use crate::geometry::accel::{Accel, Hit};
+use crate::geometry::accel::{Accel, Hit, PACKET};
 use crate::geometry::intersect::{Cost, Intersect};
+use crate::geometry::julia::Query;
 use crate::geometry::ray::Ray;
 
 /// Relative size of the offset of secondary ray origins.
@@ -121,28 +122,144 @@ impl Integrator<'_> {
         path: &mut PathState<'_>,
         first: Option<&mut Option<FirstHit>>,
     ) -> Vec3 {
-        let Some(hit) = self.accel.closest_hit(ray, 0.0, f32::INFINITY, path.cost) else {
+        let hit = self.accel.closest_hit(ray, 0.0, f32::INFINITY, path.cost);
+        self.radiance_of(ray, hit.as_ref(), depth, path, first, None)
+    }
+
+    /// Radiance along `ray` given its closest hit; `blocked` holds the shadow rays' answers of
+    /// the hit's lights when a packet has traced them already (bit `i` for light `i < 64`).
+    fn radiance_of(
+        &self,
+        ray: &Ray,
+        hit: Option<&Hit>,
+        depth: u32,
+        path: &mut PathState<'_>,
+        first: Option<&mut Option<FirstHit>>,
+        blocked: Option<u64>,
+    ) -> Vec3 {
+        let Some(hit) = hit else {
             return self.frame.background;
         };
-        let inst = &self.frame.instances[hit.instance as usize];
-        let material = &self.frame.materials[inst.material as usize];
-        let p = ray.at(hit.t);
-        let albedo = material.albedo_at(hit.object_point, p, hit.uv);
+        let surface = self.surface(ray, hit);
         if let Some(first) = first {
             *first = Some(FirstHit {
                 normal: hit.normal,
                 depth: hit.t * ray.dir.length(),
-                albedo,
+                albedo: surface.albedo,
                 instance: hit.instance,
             });
         }
-        let surface = Surface {
-            hit: &hit,
+        self.shade(ray, &surface, depth, path, blocked)
+    }
+
+    /// The hit's world point, material and albedo.
+    #[inline]
+    fn surface<'h>(&'h self, ray: &Ray, hit: &'h Hit) -> Surface<'h> {
+        let inst = &self.frame.instances[hit.instance as usize];
+        let material = &self.frame.materials[inst.material as usize];
+        let p = ray.at(hit.t);
+        let albedo = material.albedo_at(hit.object_point, p, hit.uv);
+        Surface {
+            hit,
             p,
             material,
             albedo,
+        }
+    }
+
+    /// The side of the surface a ray along `d` (unit) arrives on.
+    #[inline]
+    fn facing(n: Vec3A, d: Vec3A) -> Vec3A {
+        if n.dot(d) > 0.0 { -n } else { n }
+    }
+
+    /// The shadow ray from the surface point `p` (leaving from `origin`, on the `facing` side)
+    /// towards light `li`, with its `t_max`, the light's sample and `cos θ`; `None` when the
+    /// light cannot reach the point (no sample, or from behind) and no ray is traced.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn shadow_ray(
+        &self,
+        key: &SampleKey,
+        sample: u32,
+        depth: u32,
+        li: usize,
+        p: Vec3A,
+        origin: Vec3A,
+        facing: Vec3A,
+    ) -> Option<(Ray, f32, LightSample, f32)> {
+        let light = &self.frame.lights[li];
+        let u = if light.is_area() {
+            key.uniform2(sample, dims::light(depth, li as u32))
+        } else {
+            Vec2::ZERO
         };
-        self.shade(ray, &surface, depth, path)
+        let s = light.sample(p, u)?;
+        let cos = facing.dot(s.wi);
+        if cos <= 0.0 {
+            return None;
+        }
+        let t_max = if s.distance.is_finite() {
+            s.distance * (1.0 - 1e-4)
+        } else {
+            f32::INFINITY
+        };
+        Some((Ray::new(origin, s.wi), t_max, s, cos))
+    }
+
+    /// Radiance along up to [`PACKET`] primary rays at once (`None` rays are idle lanes, left
+    /// black): their closest hits and their shadow rays towards every light are traced as
+    /// packets ([`Accel::closest_hit_packet`], [`Accel::occluded_packet`]), the rest of each
+    /// path (shading, ambient occlusion rays, reflection and refraction) one ray at a time.
+    /// Lane for lane the same radiance, first hit, counts and random numbers as [`Self::primary`]
+    /// (only the cost's node and primitive counts may differ).
+    pub fn primary_packet(
+        &self,
+        rays: &[Option<Ray>; PACKET],
+        paths: &mut [PathState<'_>; PACKET],
+        first: &mut [Option<FirstHit>; PACKET],
+    ) -> [Vec3; PACKET] {
+        let mut costs = [Cost::default(); PACKET];
+        let hits = self.accel.closest_hit_packet(rays, &mut costs);
+        // The shadow rays of the hits, light by light (bit i of a lane for light i < 64).
+        let mut blocked = [0u64; PACKET];
+        let lights = self.frame.lights.len();
+        let lights = if lights <= 64 { lights } else { 0 };
+        for li in 0..lights {
+            let mut queries: [Query; PACKET] = [None; PACKET];
+            for l in 0..PACKET {
+                let (Some(ray), Some(hit)) = (&rays[l], &hits[l]) else {
+                    continue;
+                };
+                let surface = self.surface(ray, hit);
+                if !(surface.material.surface_weight() > 0.0) {
+                    continue;
+                }
+                let facing = Self::facing(hit.normal, ray.dir.normalize());
+                let origin = offset_origin(surface.p, facing);
+                let key = paths[l].key;
+                queries[l] = self
+                    .shadow_ray(key, paths[l].sample, 0, li, surface.p, origin, facing)
+                    .map(|(shadow, t_max, ..)| (shadow, 0.0, t_max));
+            }
+            if queries.iter().all(Option::is_none) {
+                continue;
+            }
+            let answers = self.accel.occluded_packet(&queries, &mut costs);
+            for l in 0..PACKET {
+                blocked[l] |= u64::from(answers[l]) << li;
+            }
+        }
+        std::array::from_fn(|l| {
+            let Some(ray) = &rays[l] else {
+                return Vec3::ZERO;
+            };
+            let path = &mut paths[l];
+            *path.cost += costs[l];
+            path.counts.primary += 1;
+            let known = (self.frame.lights.len() <= 64).then_some(blocked[l]);
+            self.radiance_of(ray, hits[l].as_ref(), 0, path, Some(&mut first[l]), known)
+        })
     }
 
     fn shade(
@@ -151,6 +268,7 @@ impl Integrator<'_> {
         surface: &Surface<'_>,
         depth: u32,
         path: &mut PathState<'_>,
+        blocked: Option<u64>,
     ) -> Vec3 {
         let Surface {
             hit,
@@ -163,34 +281,25 @@ impl Integrator<'_> {
         let d = ray.dir.normalize();
         let n = hit.normal;
         // The side of the surface the ray arrives on.
-        let facing = if n.dot(d) > 0.0 { -n } else { n };
+        let facing = Self::facing(n, d);
         let mut color = material.emission;
 
         let weight = material.surface_weight();
         if weight > 0.0 {
             let origin = offset_origin(p, facing);
             let mut direct = Vec3::ZERO;
-            for (li, light) in self.frame.lights.iter().enumerate() {
-                let u = if light.is_area() {
-                    key.uniform2(sample, dims::light(depth, li as u32))
-                } else {
-                    Vec2::ZERO
-                };
-                let Some(s) = light.sample(p, u) else {
+            for li in 0..self.frame.lights.len() {
+                let Some((shadow, t_max, s, cos)) =
+                    self.shadow_ray(key, sample, depth, li, p, origin, facing)
+                else {
                     continue;
                 };
-                let cos = facing.dot(s.wi);
-                if cos <= 0.0 {
-                    continue;
-                }
                 path.counts.shadow += 1;
-                let shadow = Ray::new(origin, s.wi);
-                let t_max = if s.distance.is_finite() {
-                    s.distance * (1.0 - 1e-4)
-                } else {
-                    f32::INFINITY
+                let occluded = match blocked {
+                    Some(mask) => mask >> li & 1 == 1,
+                    None => self.accel.occluded(&shadow, 0.0, t_max, path.cost),
                 };
-                if self.accel.occluded(&shadow, 0.0, t_max, path.cost) {
+                if occluded {
                     continue;
                 }
                 let e = s.irradiance * cos;

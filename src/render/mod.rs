@@ -10,3 +10,6 @@ pub mod light;
 pub mod material;
 pub mod renderer;
 pub mod sampler;
+
+#[cfg(test)]
+mod packet_tests;

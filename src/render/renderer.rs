@@ -14,8 +14,9 @@ use super::film::Film;
 use super::frame::{Aov, Filter, Frame, RenderError, RenderSettings};
 use super::integrator::{FirstHit, Integrator, PathState, RayCounts};
 use super::sampler::SampleKey;
-use crate::geometry::accel::Accel;
+use crate::geometry::accel::{Accel, PACKET};
 use crate::geometry::intersect::Cost;
+use crate::geometry::ray::Ray;
 use crate::geometry::shape::Shape;
 
 /// What a render did, for `--stats` and the benchmarks.
@@ -75,6 +76,54 @@ struct Aux {
     cost: f32,
 }
 
+/// One pixel's samples, summed.
+#[derive(Debug, Clone, Copy)]
+struct PixelSum {
+    sum: Vec3,
+    /// Samples that hit something, and samples that count towards alpha.
+    covered: u32,
+    opaque: u32,
+    normal: Vec3,
+    depth: f32,
+    albedo: Vec3,
+    /// The instance the first sample hit, -1 for none.
+    object: f32,
+}
+
+impl Default for PixelSum {
+    fn default() -> Self {
+        Self {
+            sum: Vec3::ZERO,
+            covered: 0,
+            opaque: 0,
+            normal: Vec3::ZERO,
+            depth: 0.0,
+            albedo: Vec3::ZERO,
+            object: -1.0,
+        }
+    }
+}
+
+impl PixelSum {
+    /// Sample `s`'s radiance and first hit.
+    #[inline]
+    fn add(&mut self, l: Vec3, first: Option<FirstHit>, s: u32, transparent_background: bool) {
+        if first.is_some() || !transparent_background {
+            self.sum += l;
+            self.opaque += 1;
+        }
+        if let Some(f) = first {
+            self.covered += 1;
+            self.normal += Vec3::from(f.normal);
+            self.depth += f.depth;
+            self.albedo += f.albedo;
+            if s == 0 {
+                self.object = f.instance as f32;
+            }
+        }
+    }
+}
+
 /// Maps a uniform sample to a filter offset in pixels from the pixel centre.
 #[inline]
 fn filter_offset(filter: Filter, u: Vec2) -> Vec2 {
@@ -132,6 +181,29 @@ pub fn render_cancellable(
     settings: &RenderSettings,
     cancel: &AtomicBool,
 ) -> Result<(Film, RenderStats), RenderError> {
+    render_with(shapes, frame, settings, cancel, true)
+}
+
+/// [`render`] tracing one primary ray at a time, never in packets: the reference the packet
+/// path is tested against (the same film, bit for bit).
+#[cfg(test)]
+pub(crate) fn render_one_ray_at_a_time(
+    shapes: &[Shape],
+    frame: &Frame,
+    settings: &RenderSettings,
+) -> Result<(Film, RenderStats), RenderError> {
+    render_with(shapes, frame, settings, &AtomicBool::new(false), false)
+}
+
+/// The render loop, with the primary rays (and their shadow rays) of runs of [`PACKET`] pixels
+/// traced as packets when `packets` is set.
+fn render_with(
+    shapes: &[Shape],
+    frame: &Frame,
+    settings: &RenderSettings,
+    cancel: &AtomicBool,
+    packets: bool,
+) -> Result<(Film, RenderStats), RenderError> {
     settings.validate()?;
     frame.validate(shapes.len())?;
     let cancelled = || cancel.load(Ordering::Relaxed);
@@ -166,56 +238,84 @@ pub fn render_cancellable(
         let mut estimates = 0u64;
         let n = settings.samples;
         let inv_n = 1.0 / n as f32;
-        for (x, px) in out.iter_mut().enumerate() {
-            let key = SampleKey::new(settings.seed, settings.frame, (y * w + x) as u32);
-            let mut sum = Vec3::ZERO;
-            let mut covered = 0u32;
-            let mut opaque = 0u32;
-            let mut cost = Cost::default();
-            let mut normal = Vec3::ZERO;
-            let mut depth = 0.0f32;
-            let mut albedo = Vec3::ZERO;
-            let mut object = -1.0f32;
+        let camera_ray = |x: usize, key: &SampleKey, s: u32| {
+            let offset = filter_offset(settings.filter, key.stratified2(s, n, dims::PIXEL));
+            let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
+            let ndc = Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
+            let lens = key.stratified2(s, n, dims::LENS);
+            frame.camera.ray(ndc, lens)
+        };
+        // Runs of PACKET pixels, their primary rays (and those rays' shadow rays) traced as packets.
+        for (c, chunk) in out.chunks_mut(PACKET).enumerate() {
+            let x0 = c * PACKET;
+            let m = chunk.len();
+            let keys: [SampleKey; PACKET] = std::array::from_fn(|l| {
+                SampleKey::new(settings.seed, settings.frame, (y * w + x0 + l) as u32)
+            });
+            let mut pixels = [PixelSum::default(); PACKET];
+            let mut costs = [Cost::default(); PACKET];
             for s in 0..n {
-                let offset = filter_offset(settings.filter, key.stratified2(s, n, dims::PIXEL));
-                let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
-                let ndc = Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
-                let lens = key.stratified2(s, n, dims::LENS);
-                let ray = frame.camera.ray(ndc, lens);
-                let mut first: Option<FirstHit> = None;
-                let mut path = PathState {
-                    key: &key,
-                    sample: s,
-                    cost: &mut cost,
-                    counts: &mut counts,
-                };
-                let l = integrator.primary(&ray, &mut path, &mut first);
-                if first.is_some() || !settings.transparent_background {
-                    sum += l;
-                    opaque += 1;
-                }
-                if let Some(f) = first {
-                    covered += 1;
-                    normal += Vec3::from(f.normal);
-                    depth += f.depth;
-                    albedo += f.albedo;
-                    if s == 0 {
-                        object = f.instance as f32;
+                let mut first: [Option<FirstHit>; PACKET] = [None; PACKET];
+                let radiance: [Vec3; PACKET] = if packets {
+                    let rays: [Option<Ray>; PACKET] =
+                        std::array::from_fn(|l| (l < m).then(|| camera_ray(x0 + l, &keys[l], s)));
+                    let mut lane_counts = [RayCounts::default(); PACKET];
+                    let mut lanes = costs.each_mut().into_iter().zip(lane_counts.each_mut());
+                    let mut paths: [PathState<'_>; PACKET] = std::array::from_fn(|l| {
+                        let (cost, counts) = lanes.next().expect("PACKET of each");
+                        PathState {
+                            key: &keys[l],
+                            sample: s,
+                            cost,
+                            counts,
+                        }
+                    });
+                    let radiance = integrator.primary_packet(&rays, &mut paths, &mut first);
+                    drop((paths, lanes));
+                    for c in &lane_counts {
+                        counts.add(c);
                     }
+                    radiance
+                } else {
+                    std::array::from_fn(|l| {
+                        if l >= m {
+                            return Vec3::ZERO;
+                        }
+                        let ray = camera_ray(x0 + l, &keys[l], s);
+                        let mut path = PathState {
+                            key: &keys[l],
+                            sample: s,
+                            cost: &mut costs[l],
+                            counts: &mut counts,
+                        };
+                        integrator.primary(&ray, &mut path, &mut first[l])
+                    })
+                };
+                for l in 0..m {
+                    pixels[l].add(radiance[l], first[l], s, settings.transparent_background);
                 }
             }
-            estimates += u64::from(cost.steps);
-            // Premultiplied: a background sample is (background, 1), or (0, 0) when transparent.
-            *px = (sum * inv_n).extend(opaque as f32 * inv_n);
-            if let Some(aux_row) = aux_row.as_deref_mut() {
-                let c = covered.max(1) as f32;
-                aux_row[x] = Aux {
-                    normal: normal.normalize_or_zero(),
-                    depth: if covered > 0 { depth / c } else { f32::MAX },
-                    albedo: albedo / c,
-                    object,
-                    cost: cost.total() as f32,
-                };
+            for l in 0..m {
+                let p = &pixels[l];
+                let cost = costs[l];
+                estimates += u64::from(cost.steps);
+                // Premultiplied: a background sample is (background, 1), or (0, 0) when
+                // transparent.
+                chunk[l] = (p.sum * inv_n).extend(p.opaque as f32 * inv_n);
+                if let Some(aux_row) = aux_row.as_deref_mut() {
+                    let covered = p.covered.max(1) as f32;
+                    aux_row[x0 + l] = Aux {
+                        normal: p.normal.normalize_or_zero(),
+                        depth: if p.covered > 0 {
+                            p.depth / covered
+                        } else {
+                            f32::MAX
+                        },
+                        albedo: p.albedo / covered,
+                        object: p.object,
+                        cost: cost.total() as f32,
+                    };
+                }
             }
         }
         Some(RowCounts {

@@ -88,8 +88,10 @@ use super::intersect::{Aabb, Cost, Intersect, SurfaceHit};
 use super::ray::Ray;
 use super::shapes::{BOUNDS_PAD, ShapeError, atan2_turns, turn_about_y};
 
+mod packet;
 mod quat;
 
+pub use packet::{LANES, Query};
 use quat::{Q4, SliceMap};
 
 /// The largest iteration limit.
@@ -348,6 +350,15 @@ impl Julia {
             m2 = z.norm2();
             n += 1;
         }
+        self.finish_estimate(m2, dz2, n)
+    }
+
+    /// The estimate from the orbit's end: `|z_n|²`, `|z'_n|²` and the step `n` at which it
+    /// escaped (or the iteration limit). Shared by the scalar and the packet estimates, so that
+    /// both take the same logarithm and square root.
+    #[inline(always)]
+    fn finish_estimate(&self, m2: f32, dz2: f32, n: u32) -> f32 {
+        let n_max = self.params.iterations;
         // Escaped at step n, or not within n_max steps (then m2 ≤ E² and the estimate is ≤ 0).
         let level = exp2_neg(n as i32 - n_max as i32) * self.ln_escape2;
         let de = 0.25 * (m2 / dz2).sqrt() * (m2.ln() - level);
@@ -482,6 +493,15 @@ impl Julia {
         }
     }
 
+    /// The surface hit at `(t, p)` found by the tracer: the analytic normal (once per hit) and
+    /// uv; `None` if they are not finite.
+    #[inline]
+    pub fn surface_hit(&self, t: f32, p: Vec3A) -> Option<SurfaceHit> {
+        let normal = self.normal(p);
+        let uv = Self::uv(normal);
+        (normal.is_finite() && uv.is_finite()).then_some(SurfaceHit { t, normal, uv })
+    }
+
     /// The spherical angles of a unit normal: `(φ / 2π about +y, θ / π from +y)`.
     #[inline]
     fn uv(n: Vec3A) -> Vec2 {
@@ -516,9 +536,7 @@ impl Intersect for Julia {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> Option<SurfaceHit> {
         cost.primitives += 1;
         let (t, p) = self.hit_point(ray, t_min, t_max, cost)?;
-        let normal = self.normal(p);
-        let uv = Self::uv(normal);
-        (normal.is_finite() && uv.is_finite()).then_some(SurfaceHit { t, normal, uv })
+        self.surface_hit(t, p)
     }
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> bool {
@@ -533,10 +551,15 @@ impl Intersect for Julia {
     /// weigh more (`2⁻ⁱ`). 1 in the open, falling towards 0 in creases.
     fn ambient_occlusion(&self, point: Vec3A, normal: Vec3A) -> f32 {
         let spacing = AO_SPACING * self.radius4;
+        // The probes' estimates in one packet (lane for lane the scalar estimate).
+        let mut probes = [packet::IDLE; LANES];
+        for (i, q) in (1..=AO_PROBES).zip(&mut probes) {
+            *q = self.slice.map(point + normal * (spacing * i as f32));
+        }
+        let des = self.estimate_packet(&probes, (1 << AO_PROBES) - 1);
         let (mut occlusion, mut total, mut weight) = (0.0f32, 0.0f32, 1.0f32);
-        for i in 1..=AO_PROBES {
+        for (i, de) in (1..=AO_PROBES).zip(des) {
             let h = spacing * i as f32;
-            let de = self.distance_estimate(point + normal * h);
             occlusion += weight * (1.0 - 2.0 * de / h).clamp(0.0, 1.0);
             total += weight;
             weight *= 0.5;

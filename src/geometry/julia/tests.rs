@@ -4,7 +4,7 @@
 //! estimate of the unit ball, `c = 0` (`set.rs`); the sphere tracer against dense marching (first
 //! crossings and silhouettes), rays from inside, bad rays, non-unit directions (`tracer.rs`);
 //! normals by both methods, uv, ambient occlusion and the shape under an instance in the TLAS
-//! (`shading.rs`).
+//! (`shading.rs`); the packet tracer against the scalar one, bit for bit (`packet.rs`).
 
 use std::time::Instant;
 
@@ -20,6 +20,7 @@ use crate::geometry::shapes::Sphere;
 
 const INF: f32 = f32::INFINITY;
 
+mod packet;
 mod quat;
 mod set;
 mod shading;

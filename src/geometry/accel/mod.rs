@@ -4,7 +4,8 @@
 //! (see [`super::mesh`]). Unbounded shapes (infinite planes) are tested outside the tree.
 //!
 //! obvhs has no instancing of its own: the leaf closure of the traversal does the transform.
-//! Closest-hit and occlusion queries; neither allocates, locks or dispatches dynamically.
+//! Closest-hit and occlusion queries, one ray at a time or in packets of eight (`packet.rs`, for
+//! the Julia set's packet tracer); none allocates, locks or dispatches dynamically.
 
 use std::time::Duration;
 
@@ -17,6 +18,10 @@ use super::instance::Instance;
 use super::intersect::{Aabb, Cost, Intersect};
 use super::ray::Ray;
 use super::shape::Shape;
+
+mod packet;
+
+pub use packet::PACKET;
 
 /// Below this many bounded instances the tree is skipped and they are tested one by one.
 const MIN_TREE_INSTANCES: usize = 2;
