@@ -4,7 +4,16 @@
 //! with each, and the intersection per ray (primary rays with their normal, and shadow-style
 //! `occluded` queries).
 //!
+//! First of all it renders issue 14's benchmark frame (`benches/scenes/julia_benchmark.toml`:
+//! 1280×720, 1 sample, one point light with shadows) through the scene loader with 1 and 2
+//! threads, best of three each, and prints the frame's time, the distance-estimate
+//! evaluations per pixel, the thread time per evaluation and the 1-/2-thread ratio; then the
+//! frame on 2 threads as a criterion benchmark.
+//!
 //! Run with `cargo bench --bench julia`.
+
+use std::path::Path;
+use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Quat, Vec3, Vec3A};
@@ -12,6 +21,8 @@ use glam::{Quat, Vec3, Vec3A};
 use inbetween::geometry::intersect::{Cost, Intersect};
 use inbetween::geometry::julia::{Julia, JuliaParams, JuliaSlice, central_difference_normal};
 use inbetween::geometry::ray::Ray;
+use inbetween::render::renderer::render;
+use inbetween::scene::Scene;
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -74,6 +85,52 @@ fn image(rays: &[Ray], julia: &Julia, normal: impl Fn(Vec3A) -> Vec3A) -> f32 {
         .sum()
 }
 
+/// Issue 14's benchmark frame on 1 and 2 threads (module docs).
+fn benchmark_frame(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/julia_benchmark.toml");
+    let scene = Scene::load(&path).expect("the benchmark frame loads");
+    let frame = scene.at(0).expect("the benchmark frame evaluates");
+    let settings = scene.render_settings(0);
+    let shapes = scene
+        .shapes_at(0, &frame.camera, settings.height)
+        .expect("the Julia set builds");
+    let mut best = [Duration::MAX; 2];
+    for (threads, best) in [1usize, 2].into_iter().zip(&mut best) {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for _ in 0..3 {
+            let (_, stats) = pool.install(|| render(&shapes, &frame, &settings).unwrap());
+            *best = (*best).min(stats.accel_build + stats.trace);
+            if threads == 2 {
+                println!(
+                    "julia benchmark frame, {threads} threads: {:.3} s, {:.1} distance estimates per pixel, at most {:.0} ns of thread time each",
+                    (stats.accel_build + stats.trace).as_secs_f64(),
+                    stats.estimates_per_pixel(),
+                    stats.time_per_estimate().unwrap_or_default().as_secs_f64() * 1e9
+                );
+            }
+        }
+    }
+    println!(
+        "julia benchmark frame: best of 3 {:.3} s on 1 thread, {:.3} s on 2, ratio {:.2}",
+        best[0].as_secs_f64(),
+        best[1].as_secs_f64(),
+        best[0].as_secs_f64() / best[1].as_secs_f64()
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let mut group = c.benchmark_group("julia_benchmark_frame");
+    group.sample_size(10);
+    group.bench_function("2_threads", |b| {
+        b.iter(|| pool.install(|| render(&shapes, &frame, &settings).unwrap()))
+    });
+    group.finish();
+}
+
 fn bench(c: &mut Criterion) {
     let eye = Vec3A::new(0.3, 0.8, 3.2);
     let rays = image_rays(eye);
@@ -128,5 +185,5 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, benchmark_frame, bench);
 criterion_main!(benches);
