@@ -350,18 +350,18 @@ impl Julia {
             m2 = z.norm2();
             n += 1;
         }
-        self.finish_estimate(m2, dz2, n)
+        self.finish_estimate(m2, (m2 / dz2).sqrt(), n)
     }
 
-    /// The estimate from the orbit's end: `|z_n|²`, `|z'_n|²` and the step `n` at which it
-    /// escaped (or the iteration limit). Shared by the scalar and the packet estimates, so that
-    /// both take the same logarithm and square root.
+    /// The estimate from the orbit's end: `|z_n|²`, `|z_n| / |z'_n|` (as `sqrt(|z_n|² /
+    /// |z'_n|²)`) and the step `n` at which it escaped (or the iteration limit). Shared by the
+    /// scalar and the packet estimates, so that both take the same logarithm.
     #[inline(always)]
-    fn finish_estimate(&self, m2: f32, dz2: f32, n: u32) -> f32 {
+    fn finish_estimate(&self, m2: f32, root: f32, n: u32) -> f32 {
         let n_max = self.params.iterations;
         // Escaped at step n, or not within n_max steps (then m2 ≤ E² and the estimate is ≤ 0).
         let level = exp2_neg(n as i32 - n_max as i32) * self.ln_escape2;
-        let de = 0.25 * (m2 / dz2).sqrt() * (m2.ln() - level);
+        let de = 0.25 * root * (m2.ln() - level);
         // NaN only from 0 · ∞ (an orbit through 0 or a derivative that overflowed): on the set.
         if de.is_nan() { 0.0 } else { de }
     }

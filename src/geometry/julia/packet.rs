@@ -15,8 +15,9 @@
 //! Every lane performs the scalar code's operations in the scalar code's order, without fused
 //! multiply-adds: `z² + c` as `((r r − i i) − j j) − k k + c_r` and `(2 r) i + c_i`, `|z|²` as
 //! `((r r + i i) + j j) + k k`, `|z'|² ← |z'|² (4 |z|²)`. The end of the estimate (the logarithm,
-//! the square root, the level of the iteration limit) is the scalar code's own function
-//! ([`Julia::finish_estimate`]), called per lane. The march is the scalar march's state machine,
+//! the level of the iteration limit) is the scalar code's own function
+//! ([`Julia::finish_estimate`]), called per lane, after the quotient and the square root taken
+//! lane-wise (IEEE operations, the same in either form). The march is the scalar march's state machine,
 //! one step per estimate. So a lane returns the scalar [`Julia::hit_point`]'s hit, `t` and point
 //! to the bit, and the same step count (tested: `tests/packet.rs`), whatever the CPU.
 //!
@@ -275,11 +276,13 @@ impl Julia {
             n += active & one;
             active &= m2.simd_le(escape2);
         }
-        let (m2, dz2, n) = (m2.to_array(), dz2.to_array(), n.to_array());
+        // The quotient and the square root lane-wise (IEEE, as the scalar code's).
+        let root = (m2 / dz2).sqrt().to_array();
+        let (m2, n) = (m2.to_array(), n.to_array());
         // Idle lanes (bit l of `busy` clear) skip the logarithm.
         std::array::from_fn(|l| {
             if busy >> l & 1 == 1 {
-                self.finish_estimate(m2[l], dz2[l], n[l] as u32)
+                self.finish_estimate(m2[l], root[l], n[l] as u32)
             } else {
                 0.0
             }
