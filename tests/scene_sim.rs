@@ -5,7 +5,11 @@
 use std::path::Path;
 
 use glam::DVec3;
+use inbetween::golden::load_image;
 use inbetween::scene::Scene;
+
+mod common;
+use common::{TempDir, go, s};
 
 fn load(text: &str) -> Scene {
     Scene::from_text(text, Path::new("sim.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"))
@@ -224,6 +228,43 @@ fn bad_bodies_name_their_key() {
         assert!(
             e.starts_with(&format!("sim.toml:{line}:")),
             "expected the error at line {line} ({snippet:?}):\n{e}"
+        );
+    }
+}
+
+#[test]
+fn a_simulated_frame_renders_the_same_alone_in_a_sequence_in_shards_and_on_any_thread_count() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dzhanibekov.toml");
+    let dir = TempDir::new("sim-purity");
+    let render = |name: &str, more: &[&str]| {
+        let out = dir.join(name);
+        let out = format!("{}/", s(&out));
+        let mut args = vec![
+            scene,
+            "--resolution",
+            "96x54",
+            "--samples",
+            "1",
+            "--out",
+            &out,
+        ];
+        args.extend_from_slice(more);
+        let (code, _, err) = go("render", &args);
+        assert_eq!(code, 0, "{err}");
+        load_image(&dir.join(name).join("frame_0108.png")).unwrap()
+    };
+    let alone = render("alone", &["--frames", "108", "--threads", "1"]);
+    for (name, more) in [
+        ("sequence", &["--frames", "100-110", "--threads", "2"][..]),
+        (
+            "shard",
+            &["--frames", "100-110", "--shard", "1/2", "--threads", "2"][..],
+        ),
+    ] {
+        let other = render(name, more);
+        assert!(
+            alone == other,
+            "{name}: frame 108 differs from the frame alone"
         );
     }
 }
