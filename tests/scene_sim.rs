@@ -268,3 +268,55 @@ fn a_simulated_frame_renders_the_same_alone_in_a_sequence_in_shards_and_on_any_t
         );
     }
 }
+
+#[test]
+fn a_mesh_body_turns_about_the_centre_of_mass_of_its_volume() {
+    // A 2 x 1 x 1 box mesh with a corner at the origin: its centre of mass is (1, 0.5, 0.5),
+    // its principal axes the object's. Spun without gravity, that point stays where it was.
+    let dir = TempDir::new("mesh-body");
+    let mut obj = String::new();
+    for z in [0.0, 1.0] {
+        for y in [0.0, 1.0] {
+            for x in [0.0, 2.0] {
+                obj.push_str(&format!("v {x} {y} {z}\n"));
+            }
+        }
+    }
+    // Vertex k = 1 + x + 2y + 4z (1-based); faces wound outwards.
+    for f in [
+        [1, 3, 4, 2],
+        [5, 6, 8, 7],
+        [1, 2, 6, 5],
+        [3, 7, 8, 4],
+        [1, 5, 7, 3],
+        [2, 4, 8, 6],
+    ] {
+        obj.push_str(&format!(
+            "f {} {} {}\nf {} {} {}\n",
+            f[0], f[1], f[2], f[0], f[2], f[3]
+        ));
+    }
+    std::fs::write(dir.join("brick.obj"), obj).unwrap();
+    let text = format!(
+        "{CAMERA}[render]\nframes = [0, 48]\n[simulation]\ngravity = [0, 0, 0]\n\
+         [[objects]]\nname = \"brick\"\nshape = {{ mesh = {{ path = \"brick.obj\" }} }}\n\
+         translate = [3, 0, 0]\n\
+         body = {{ density = 500, angular_velocity_deg = [30, 200, 10] }}\n"
+    );
+    let scene = Scene::from_text(&text, &dir.join("sim.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let com = DVec3::new(1.0, 0.5, 0.5);
+    for frame in [0u64, 12, 24, 48] {
+        let poses = scene.poses(frame).unwrap();
+        let w = poses[0].world_from_object;
+        let p = w.transform_point3(com);
+        assert!(
+            (p - DVec3::new(4.0, 0.5, 0.5)).length() < 1e-9,
+            "frame {frame}: {p}"
+        );
+        // A rotation (no scale crept in).
+        assert!((w.matrix3.determinant() - 1.0).abs() < 1e-9);
+    }
+    // It does turn.
+    let w = scene.poses(24).unwrap()[0].world_from_object;
+    assert!((w.translation - DVec3::new(3.0, 0.0, 0.0)).length() > 0.1);
+}

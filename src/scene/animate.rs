@@ -376,13 +376,15 @@ impl Scene {
             // A body: its baked centre of mass and orientation (world space, no parent).
             let body = &self.bodies[b];
             let (com, q) = body.track.sample(now.t);
+            // world_from_object = world_from_body · body_from_object (then the scale).
+            let world_from_object = q * body.object_from_body.inverse();
             let world = DAffine3::from_mat3_translation(
-                DMat3::from_quat(q) * s,
+                DMat3::from_quat(world_from_object) * s,
                 com + q * body.origin_in_body,
             );
             return Ok(Placed {
                 world,
-                rotation: Some(q),
+                rotation: Some(world_from_object),
             });
         }
         let placed = match &o.rotate {

@@ -254,7 +254,10 @@ pub(crate) struct ObjectSpec {
 #[derive(Debug, Clone)]
 pub(crate) struct BodySpec {
     pub track: std::sync::Arc<crate::sim::track::BodyTrack>,
+    /// The object's origin in the body frame.
     pub origin_in_body: glam::DVec3,
+    /// The body's axes in the object's (a mesh's principal axes; identity for a solid).
+    pub object_from_body: glam::DQuat,
 }
 
 impl BodySpec {

@@ -12,13 +12,15 @@ use std::sync::Arc;
 
 use glam::{DAffine3, DMat3, DQuat};
 
+use crate::geometry::mesh::Mesh;
+
 use super::*;
 use crate::interp::rotation_curve::Orientation;
 use crate::scene::BodySpec;
 use crate::scene::file::{BodyFile, ENGINES, SimulationFile};
 use crate::scene::value::AnimatedScalar;
 use crate::sim::collide::{Collider, CollisionShape};
-use crate::sim::inertia::Solid;
+use crate::sim::inertia::{Solid, mesh_properties, mesh_volume};
 use crate::sim::rigid::Integrator;
 use crate::sim::world::{Body, MAX_STEP, SimError, TimeFn, World};
 
@@ -89,6 +91,28 @@ struct Clock<'a> {
     fps: f64,
 }
 
+/// A mesh's kept triangles as one surface for its volume integrals, scaled: vertices welded
+/// where their positions are equal (an OBJ gives each position/normal/texcoord combination a
+/// vertex of its own, which would leave the surface open at every seam).
+fn welded(mesh: &Mesh, scale: DVec3) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    let mut index: HashMap<[u32; 3], u32> = HashMap::new();
+    let mut vertices = Vec::new();
+    let triangles = mesh
+        .triangles()
+        .iter()
+        .map(|t| {
+            t.map(|v| {
+                let key = [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+                *index.entry(key).or_insert_with(|| {
+                    vertices.push(DVec3::new(v.x as f64, v.y as f64, v.z as f64) * scale);
+                    (vertices.len() - 1) as u32
+                })
+            })
+        })
+        .collect();
+    (vertices, triangles)
+}
+
 impl Loader<'_> {
     /// The bodies of the scene, baked; sets each body object's `body` index. Nothing to do
     /// (and no `[simulation]` needed) when no object has a body or is a collider.
@@ -128,7 +152,7 @@ impl Loader<'_> {
             variables,
             fps: settings.fps,
         };
-        let mut plans = Vec::new();
+        let mut plans: Vec<(usize, (DVec3, DQuat))> = Vec::new();
         for (i, o) in file.objects.iter().enumerate() {
             let p = root.key("objects").index(i);
             if o.collider == Some(true) {
@@ -147,7 +171,7 @@ impl Loader<'_> {
                     .push(self.collider(i, o, objects, shapes, &p)?);
             }
             if let Some(b) = &o.body {
-                let (body, origin_in_body) = self.body(b, o, &objects[i], clock, &p)?;
+                let (body, origin_in_body) = self.body(b, o, &objects[i], shapes, clock, &p)?;
                 plans.push((i, origin_in_body));
                 world.bodies.push(body);
             }
@@ -175,7 +199,8 @@ impl Loader<'_> {
             objects[i].body = Some(k);
             out.push(BodySpec {
                 track: Arc::new(track),
-                origin_in_body,
+                origin_in_body: origin_in_body.0,
+                object_from_body: origin_in_body.1,
             });
         }
         Ok(out)
@@ -344,9 +369,10 @@ impl Loader<'_> {
         b: &BodyFile,
         o: &ObjectFile,
         spec: &ObjectSpec,
+        shapes: &[Shape],
         clock: Clock,
         p: &FieldPath,
-    ) -> Result<(Body, DVec3)> {
+    ) -> Result<(Body, (DVec3, DQuat))> {
         let bp = p.key("body");
         let name = &o.name;
         let err =
@@ -425,6 +451,11 @@ impl Loader<'_> {
                 ));
             }
         };
+        // A mesh's surface, welded and scaled, for its volume integrals.
+        let mesh = match (&o.shape, spec.shape.map(|k| &shapes[k as usize])) {
+            (Some(ShapeFile::Mesh { .. }), Some(Shape::Mesh(m))) => Some(welded(m, scale)),
+            _ => None,
+        };
         let positive = |key: &str, v: f64| -> Result<f64> {
             if v > 0.0 && v.is_finite() {
                 Ok(v)
@@ -445,12 +476,17 @@ impl Loader<'_> {
             (Some(m), None) => positive("mass", m)?,
             (None, Some(d)) => {
                 let d = positive("density", d)?;
-                let Some(solid) = solid else {
-                    return Err(err(&bp.key("density"), "`density` needs a sphere, box, cylinder, cone or torus shape (its volume); give `mass` instead".into()));
+                let volume = match (&solid, &mesh) {
+                    (Some(solid), _) => solid.volume(),
+                    (None, Some((v, t))) => mesh_volume(v, t),
+                    (None, None) => {
+                        return Err(err(
+                            &bp.key("density"),
+                            "an empty has no volume for `density`; give `mass` instead".into(),
+                        ));
+                    }
                 };
-                d * solid
-                    .volume()
-                    .map_err(|e| err(&bp.key("density"), e.to_string()))?
+                d * volume.map_err(|e| err(&bp.key("density"), e.to_string()))?
             }
             (None, None) => {
                 return Err(err(
@@ -459,6 +495,12 @@ impl Loader<'_> {
                 ));
             }
         };
+        // The body frame in object space: the centre of mass (scaled) and, for a mesh, its
+        // principal axes (`object_from_body`); a solid's axes are the object's.
+        let (mut com, mut axes) = (
+            solid.map_or(DVec3::ZERO, |s| s.centre_of_mass()),
+            DQuat::IDENTITY,
+        );
         let inertia = match b.inertia {
             Some(i) => {
                 for (axis, v) in ["x", "y", "z"].iter().zip(i) {
@@ -473,25 +515,26 @@ impl Loader<'_> {
                 }
                 DVec3::from_array(i)
             }
-            None => match solid {
-                Some(solid) => solid
+            None => match (solid, &mesh) {
+                (Some(solid), _) => solid
                     .principal_moments(mass)
                     .map_err(|e| err(&bp, e.to_string()))?,
-                None => {
-                    let what = if o.shape.is_some() {
-                        "a mesh body"
-                    } else {
-                        "an empty (no shape)"
-                    };
+                (None, Some((v, t))) => {
+                    let m = mesh_properties(v, t, mass).map_err(|e| {
+                        err(&p.key("shape"), format!("the mesh's mass properties: {e}"))
+                    })?;
+                    com = m.centre_of_mass;
+                    axes = m.axes;
+                    m.principal
+                }
+                (None, None) => {
                     return Err(err(
                         &bp,
-                        format!("{what} needs `inertia` (its principal moments, kg m²)"),
+                        "an empty (no shape) needs `inertia` (its principal moments, kg m²)".into(),
                     ));
                 }
             },
         };
-        // The centre of mass in object space (scaled): the body's origin.
-        let com = solid.map_or(DVec3::ZERO, |s| s.centre_of_mass());
         let integrator = match &b.integrator {
             None => Integrator::default(),
             Some(n) => n.parse::<Integrator>().map_err(|e| {
@@ -546,7 +589,7 @@ impl Loader<'_> {
             _ => None,
         };
         body.integrator = integrator;
-        body.orientation = orientation;
+        body.orientation = orientation * axes;
         body.position = position + orientation * com;
         body.velocity = vector("velocity", b.velocity)?;
         body.angular_velocity = vector("angular_velocity_deg", b.angular_velocity_deg)?
@@ -557,7 +600,9 @@ impl Loader<'_> {
         body.quadratic_drag = coefficient("quadratic_drag", b.quadratic_drag, 0.0, f64::MAX)?;
         body.force = self.time_fn(&b.force, clock, &bp.key("force"), "force", name)?;
         body.torque = self.time_fn(&b.torque, clock, &bp.key("torque"), "torque", name)?;
-        Ok((body, -com))
+        // The object's origin and axes in the body frame.
+        let object_from_body = axes;
+        Ok((body, (-(axes.inverse() * com), object_from_body)))
     }
 
     /// An animated force or torque as a function of time for the simulation: the value and
@@ -596,7 +641,12 @@ impl Loader<'_> {
     }
 
     /// A simulation error at the key it is about.
-    fn sim_error(&self, e: SimError, plans: &[(usize, DVec3)], sp: &FieldPath) -> SceneError {
+    fn sim_error(
+        &self,
+        e: SimError,
+        plans: &[(usize, (DVec3, DQuat))],
+        sp: &FieldPath,
+    ) -> SceneError {
         match &e {
             SimError::Body { index, .. } => match plans.get(*index) {
                 Some(&(i, _)) => self.error(
