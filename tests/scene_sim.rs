@@ -214,6 +214,13 @@ fn bad_bodies_name_their_key() {
         ),
         (
             format!(
+                "{CAMERA}[simulation]\n[[objects]]\nname = \"cart\"\nbody = {{ mass = 1, inertia = [1, 1, 1] }}\n[[objects]]\nname = \"w\"\nparent = \"cart\"\nshape = {{ box = {{ half_size = [1, 1, 1] }} }}\ncollider = true\n"
+            ),
+            "collider = true",
+            "cannot ride on a body",
+        ),
+        (
+            format!(
                 "{CAMERA}[simulation]\n[[objects]]\nname = \"w\"\nshape = {{ torus = {{ major_radius = 1, minor_radius = 0.2 }} }}\ncollider = true\n"
             ),
             "collider = true",

@@ -152,11 +152,13 @@ impl Loader<'_> {
             variables,
             fps: settings.fps,
         };
+        // Bodies first, each object marked with its body's index, so that a collider can tell
+        // it does not ride on one.
         let mut plans: Vec<(usize, (DVec3, DQuat))> = Vec::new();
         for (i, o) in file.objects.iter().enumerate() {
             let p = root.key("objects").index(i);
-            if o.collider == Some(true) {
-                if o.body.is_some() {
+            if let Some(b) = &o.body {
+                if o.collider == Some(true) {
                     return Err(self.error(
                         &p.key("collider"),
                         format!(
@@ -166,14 +168,18 @@ impl Loader<'_> {
                         ),
                     ));
                 }
+                let (body, origin_in_body) = self.body(b, o, &objects[i], shapes, clock, &p)?;
+                objects[i].body = Some(plans.len());
+                plans.push((i, origin_in_body));
+                world.bodies.push(body);
+            }
+        }
+        for (i, o) in file.objects.iter().enumerate() {
+            if o.collider == Some(true) {
+                let p = root.key("objects").index(i);
                 world
                     .colliders
                     .push(self.collider(i, o, objects, shapes, &p)?);
-            }
-            if let Some(b) = &o.body {
-                let (body, origin_in_body) = self.body(b, o, &objects[i], shapes, clock, &p)?;
-                plans.push((i, origin_in_body));
-                world.bodies.push(body);
             }
         }
         let t_end = settings.frames.last as f64 / settings.fps;
@@ -181,7 +187,7 @@ impl Loader<'_> {
             .bake(t_end)
             .map_err(|e| self.sim_error(e, &plans, &sp))?;
         let mut out = Vec::with_capacity(tracks.len());
-        for (k, (track, &(i, origin_in_body))) in tracks.into_iter().zip(&plans).enumerate() {
+        for (track, &(i, origin_in_body)) in tracks.into_iter().zip(&plans) {
             let finite = track
                 .samples
                 .iter()
@@ -196,7 +202,6 @@ impl Loader<'_> {
                     ),
                 ));
             }
-            objects[i].body = Some(k);
             out.push(BodySpec {
                 track: Arc::new(track),
                 origin_in_body: origin_in_body.0,
