@@ -10,3 +10,4 @@ pub mod mesh;
 pub mod ray;
 pub mod shape;
 pub mod shapes;
+pub mod spheres;

@@ -16,6 +16,7 @@ use super::julia::Julia;
 use super::mesh::Mesh;
 use super::ray::Ray;
 use super::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Sphere, Torus};
+use super::spheres::SphereSet;
 
 /// Every shape the renderer knows. Meshes are shared (`Arc`) because a mesh's own BVH is built
 /// once per sequence and reused in every frame in which the mesh appears.
@@ -30,6 +31,9 @@ pub enum Shape {
     Torus(Torus),
     Julia(Julia),
     Mesh(Arc<Mesh>),
+    /// Spheres behind one BVH: a point cloud (built once) or a particle system's live
+    /// particles (rebuilt per frame).
+    Spheres(Arc<SphereSet>),
 }
 
 macro_rules! dispatch {
@@ -44,6 +48,7 @@ macro_rules! dispatch {
             Shape::Torus($s) => $e,
             Shape::Julia($s) => $e,
             Shape::Mesh($s) => $e,
+            Shape::Spheres($s) => $e,
         }
     };
 }

@@ -33,7 +33,8 @@ use obvhs::triangle::Triangle;
 use super::intersect::{Aabb, SurfaceHit};
 
 mod obj;
-mod traverse;
+/// The CWBVH walk, shared with the sphere sets' BLAS ([`super::spheres`]).
+pub(in crate::geometry) mod traverse;
 
 pub use obj::MAX_OBJ_BYTES;
 
@@ -43,7 +44,7 @@ pub use obj::MAX_OBJ_BYTES;
 pub const MAX_COORDINATE: f32 = 1e15;
 
 /// Traversal stack entries; one per BVH level is enough, and construction checks the depth.
-const STACK_SIZE: usize = 64;
+pub(in crate::geometry) const STACK_SIZE: usize = 64;
 
 /// The BVH preset: obvhs' `very_fast_build` (PLOC with the minimum search radius, 1 % of the
 /// nodes reinserted, up to 3 triangles per leaf, no spatial splits). Measured against the other
@@ -412,7 +413,7 @@ fn check_attribute<T: Copy>(
 }
 
 /// Levels of the CWBVH (1 for a root alone).
-fn bvh_depth(bvh: &CwBvh) -> usize {
+pub(in crate::geometry) fn bvh_depth(bvh: &CwBvh) -> usize {
     let mut deepest = 0;
     let mut pending = vec![(0u32, 1usize)];
     while let Some((index, depth)) = pending.pop() {

@@ -133,14 +133,14 @@ impl Mesh {
 }
 
 /// What traversal needs of a ray, computed once per ray.
-struct PreparedRay {
+pub(in crate::geometry) struct PreparedRay {
     origin: Vec3A,
     /// `1 / dir`, clamped to `±MAX_INV_DIR`, its sign that of `dir < 0` (so `-0.0` counts as +).
     inv_dir: Vec3A,
     /// Per axis, whether `dir < 0` (the node test then swaps near and far planes).
     neg: [bool; 3],
     /// obvhs' child-order code of the ray octant.
-    oct_inv4: u32,
+    pub(in crate::geometry) oct_inv4: u32,
     /// Woop et al.'s axis `kz`: that of the largest `|dir|` component.
     kz: usize,
     /// Woop et al.'s shear `(dx/dz, dy/dz, 1/dz)` in the permuted axes.
@@ -149,7 +149,7 @@ struct PreparedRay {
 
 impl PreparedRay {
     #[inline(always)]
-    fn new(ray: &Ray) -> Self {
+    pub(in crate::geometry) fn new(ray: &Ray) -> Self {
         let d = ray.dir;
         let neg = [d.x < 0.0, d.y < 0.0, d.z < 0.0];
         let inv = |c: f32, negative: bool| {
@@ -207,18 +207,18 @@ fn permute<const KZ: usize>(v: Vec3A) -> Vec3A {
 }
 
 /// obvhs' `Traversal` with a deeper stack (the fields are those the `traverse!` macro uses).
-struct TraversalState {
-    stack: StackStack<UVec2, STACK_SIZE>,
-    current_group: UVec2,
-    primitive_group: UVec2,
-    oct_inv4: u32,
-    primitive_id: u32,
-    hitmask: u32,
+pub(in crate::geometry) struct TraversalState {
+    pub(in crate::geometry) stack: StackStack<UVec2, STACK_SIZE>,
+    pub(in crate::geometry) current_group: UVec2,
+    pub(in crate::geometry) primitive_group: UVec2,
+    pub(in crate::geometry) oct_inv4: u32,
+    pub(in crate::geometry) primitive_id: u32,
+    pub(in crate::geometry) hitmask: u32,
 }
 
 impl TraversalState {
     #[inline(always)]
-    fn new(oct_inv4: u32) -> Self {
+    pub(in crate::geometry) fn new(oct_inv4: u32) -> Self {
         Self {
             stack: StackStack::default(),
             // The root, as obvhs starts it.
@@ -234,7 +234,12 @@ impl TraversalState {
 /// The hit mask of a CWBVH node's children for the ray on `[t_min, t_max]`, four children at a
 /// time (obvhs' `intersect_ray_simd` in safe glam vectors, plus `t_min` and the far padding).
 #[inline(always)]
-fn node_hitmask(node: &CwBvhNode, r: &PreparedRay, t_min: f32, t_max: f32) -> u32 {
+pub(in crate::geometry) fn node_hitmask(
+    node: &CwBvhNode,
+    r: &PreparedRay,
+    t_min: f32,
+    t_max: f32,
+) -> u32 {
     let scale = node.compute_extent() * r.inv_dir;
     let offset = (Vec3A::from(node.p) - r.origin) * r.inv_dir;
     let (child_bits8, bit_index8) = node.get_child_and_index_bits(r.oct_inv4);

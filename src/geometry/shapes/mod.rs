@@ -229,6 +229,7 @@ pub use cuboid::Cuboid;
 pub use cylinder::Cylinder;
 pub use plane::{Disk, Plane};
 pub use sphere::Sphere;
+pub(crate) use sphere::{nearest_on_sphere, sphere_uv};
 pub use torus::Torus;
 
 #[cfg(test)]

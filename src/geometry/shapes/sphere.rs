@@ -31,34 +31,53 @@ impl Sphere {
     #[inline]
     fn nearest(&self, ray: &Ray, t_min: f32, t_max: f32, _: &mut Cost) -> Option<f32> {
         let a = usable(ray)?;
-        let (o, d) = (ray.origin, ray.dir);
-        let t_mid = -o.dot(d) / a;
-        let closest = o + d * t_mid;
-        let disc = self.radius * self.radius - closest.length_squared(); // Δ / a
-        if !(disc >= 0.0) {
-            return None;
-        }
-        let half = (disc / a).sqrt();
-        let (t0, t1) = (t_mid - half, t_mid + half);
-        if in_range(t0, t_min, t_max) {
-            Some(t0)
-        } else if in_range(t1, t_min, t_max) {
-            Some(t1)
-        } else {
-            None
-        }
+        nearest_on_sphere(ray.origin, ray.dir, a, self.radius, t_min, t_max)
     }
 
     #[inline]
     fn dress(&self, ray: &Ray, t: f32) -> Option<SurfaceHit> {
         let n = (ray.at(t) / self.radius).normalize_or(Vec3A::Y);
-        let latitude = atan2_turns(n.y, (n.x * n.x + n.z * n.z).sqrt()); // in [-1/4, 1/4]
-        let uv = Vec2::new(
-            turn_about_y(n.x, n.z),
-            (0.5 + 2.0 * latitude).clamp(0.0, 1.0),
-        );
-        finish(t, n, uv)
+        finish(t, n, sphere_uv(n))
     }
+}
+
+/// The nearest `t` in `(t_min, t_max)` at which the ray `o + t d` (`a = |d|²`, a normal `f32`)
+/// meets the sphere of `radius` about the origin: the precise quadratic of [`Sphere`]. Shared
+/// with the sphere sets ([`crate::geometry::spheres`]), which pass `o` relative to the centre.
+#[inline(always)]
+pub(crate) fn nearest_on_sphere(
+    o: Vec3A,
+    d: Vec3A,
+    a: f32,
+    radius: f32,
+    t_min: f32,
+    t_max: f32,
+) -> Option<f32> {
+    let t_mid = -o.dot(d) / a;
+    let closest = o + d * t_mid;
+    let disc = radius * radius - closest.length_squared(); // Δ / a
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let half = (disc / a).sqrt();
+    let (t0, t1) = (t_mid - half, t_mid + half);
+    if in_range(t0, t_min, t_max) {
+        Some(t0)
+    } else if in_range(t1, t_min, t_max) {
+        Some(t1)
+    } else {
+        None
+    }
+}
+
+/// [`Sphere`]'s uv of the unit normal `n`.
+#[inline]
+pub(crate) fn sphere_uv(n: Vec3A) -> Vec2 {
+    let latitude = atan2_turns(n.y, (n.x * n.x + n.z * n.z).sqrt()); // in [-1/4, 1/4]
+    Vec2::new(
+        turn_about_y(n.x, n.z),
+        (0.5 + 2.0 * latitude).clamp(0.0, 1.0),
+    )
 }
 
 impl Intersect for Sphere {

@@ -130,7 +130,7 @@ fn sdf(shape: &Shape, p: DVec3) -> f64 {
             let (big, small) = (f64::from(t.major_radius), f64::from(t.minor_radius));
             ((rho(p) - big).powi(2) + p.y * p.y).sqrt() - small
         }
-        Shape::Julia(_) | Shape::Mesh(_) => unreachable!(),
+        Shape::Julia(_) | Shape::Mesh(_) | Shape::Spheres(_) => unreachable!(),
     }
 }
 
