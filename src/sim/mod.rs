@@ -12,6 +12,7 @@
 //! - [`contact`]: restitution, Coulomb friction, resting contact.
 //! - [`world`]: the world and body descriptions, limits and errors.
 //! - [`bake`]: the fixed-step loop with impact events.
+//! - [`particles`]: particle systems (emitters, exact flight, bounces) and their bake.
 //! - [`track`]: the baked samples and their C1 interpolation; energies and momenta.
 //!
 //! A ball dropped from 1 m onto a floor:
@@ -39,6 +40,7 @@ pub mod bake;
 pub mod collide;
 pub mod contact;
 pub mod inertia;
+pub mod particles;
 pub mod rigid;
 pub mod track;
 pub mod world;
