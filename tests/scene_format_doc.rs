@@ -114,6 +114,18 @@ fn scene_probes() -> Vec<(&'static str, String)> {
             format!("{CAMERA}[simulation]\nzzz_unknown = 1\n"),
         ),
         ("[objects.body]", object("body = { zzz_unknown = 1 }")),
+        ("shape.spheres", shape("spheres")),
+        ("shape.particles", shape("particles")),
+        ("[objects.emitter]", object("emitter = { zzz_unknown = 1 }")),
+        ("emitter shape", object("emitter = { shape = { zzz_unknown = 1 } }")),
+        (
+            "emitter shape.disc",
+            object("emitter = { shape = { disc = { zzz_unknown = 1 } } }"),
+        ),
+        (
+            "emitter shape.box",
+            object("emitter = { shape = { box = { zzz_unknown = 1 } } }"),
+        ),
         ("rotation", object("rotate = { zzz_unknown = 1 }")),
         (
             "rotation key",
@@ -341,6 +353,18 @@ fn constants() -> BTreeMap<&'static str, Vec<f64>> {
         ("MAX_CAPTION_CHARS", vec![MAX_CAPTION_CHARS as f64]),
         ("MAX_KEY_TIME", vec![MAX_KEY_TIME]),
         ("MAX_STEP", vec![inbetween::sim::world::MAX_STEP]),
+        (
+            "MAX_SPHERES",
+            vec![inbetween::geometry::spheres::MAX_SPHERES as f64],
+        ),
+        (
+            "MAX_PARTICLES",
+            vec![inbetween::sim::particles::MAX_PARTICLES as f64],
+        ),
+        (
+            "MAX_PARTICLE_SAMPLES",
+            vec![inbetween::sim::particles::MAX_PARTICLE_SAMPLES as f64],
+        ),
         ("MIN_KEY_SPACING", vec![MIN_KEY_SPACING]),
         (
             "MAX_GOLDEN_SIZE",

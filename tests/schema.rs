@@ -372,6 +372,8 @@ fn scene_contexts() -> Vec<(&'static str, Vec<String>)> {
             "cone" => "/definitions/shape/properties/cone",
             "torus" => "/definitions/shape/properties/torus",
             "mesh" => "/definitions/shape/properties/mesh",
+            "spheres" => "/definitions/shape/properties/spheres",
+            "particles" => "/definitions/shape/properties/particles",
             _ => "/definitions/shape/properties/julia",
         }
     };
@@ -427,6 +429,24 @@ fn scene_contexts() -> Vec<(&'static str, Vec<String>)> {
         (
             "integrator",
             vec!["/definitions/object/properties/body/properties/integrator"],
+        ),
+        ("shape.spheres", vec![shape("spheres")]),
+        ("shape.particles", vec![shape("particles")]),
+        (
+            "[objects.emitter]",
+            vec!["/definitions/object/properties/emitter"],
+        ),
+        (
+            "emitter shape",
+            vec!["/definitions/object/properties/emitter/properties/shape"],
+        ),
+        (
+            "emitter shape.disc",
+            vec!["/definitions/object/properties/emitter/properties/shape/properties/disc"],
+        ),
+        (
+            "emitter shape.box",
+            vec!["/definitions/object/properties/emitter/properties/shape/properties/box"],
         ),
         ("anchor", vec!["/definitions/caption/properties/anchor"]),
         ("rotation", vec!["/definitions/rotation"]),

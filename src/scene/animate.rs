@@ -25,6 +25,7 @@ use super::{
 use crate::geometry::instance::Instance;
 use crate::geometry::julia::{Julia, JuliaParams, JuliaSlice};
 use crate::geometry::shape::Shape;
+use crate::geometry::spheres::SphereSet;
 use crate::interp::rotation_curve::Orientation;
 use crate::render::camera::{Camera, CameraError, Projection};
 use crate::render::frame::{Frame, RenderSettings};
@@ -84,7 +85,12 @@ impl Scene {
             if !o.visible {
                 continue;
             }
-            let affine = placed[i].world.as_affine3a();
+            // Particles live in world space; a frame without any draws nothing.
+            let affine = match o.particles {
+                Some(k) if self.particles[k].live(frame).is_empty() => continue,
+                Some(_) => glam::Affine3A::IDENTITY,
+                None => placed[i].world.as_affine3a(),
+            };
             let inst = Instance::new(shape, o.material, affine).map_err(|e| {
                 self.eval_error(&o.path, frame, &now, format!("object \"{}\": {e}", o.name))
             })?;
@@ -172,8 +178,9 @@ impl Scene {
 
     /// The shapes of frame `frame`, for a picture `height` pixels high seen by `camera` (the
     /// frame's own, from [`Scene::at`]): the loaded shapes, with each Julia set rebuilt with its
-    /// parameters at that frame and its surface distance set to half a pixel's footprint.
-    /// Borrowed when nothing moves (no Julia set): no copy per frame.
+    /// parameters at that frame and its surface distance set to half a pixel's footprint, and
+    /// each particle system's live particles built into one sphere set (its BLAS).
+    /// Borrowed when nothing moves (no Julia set, no particles): no copy per frame.
     pub fn shapes_at(
         &self,
         frame: u64,
@@ -196,11 +203,30 @@ impl Scene {
         frame: u64,
         pixel_angle: f32,
     ) -> Result<Cow<'_, [Shape]>, SceneError> {
-        if self.julia.is_empty() {
+        if self.julia.is_empty() && self.particles.is_empty() {
             return Ok(Cow::Borrowed(&self.shapes));
         }
         let now = self.instant_at(frame)?;
         let mut shapes = self.shapes.clone();
+        for ps in &self.particles {
+            let live = ps.live(frame);
+            if live.is_empty() {
+                continue; // `Scene::at` leaves the object out of this frame
+            }
+            let spheres = live
+                .iter()
+                .map(|c| glam::Vec4::new(c[0], c[1], c[2], ps.radius))
+                .collect();
+            let set = SphereSet::new(spheres).map_err(|e| {
+                self.eval_error(
+                    &FieldPath::root().key("objects"),
+                    frame,
+                    &now,
+                    format!("particles: {e}"),
+                )
+            })?;
+            shapes[ps.shape] = Shape::Spheres(std::sync::Arc::new(set));
+        }
         for j in &self.julia {
             let c = self.sample(&j.c, &now, frame, &j.path.key("c_wxyz"), "julia `c_wxyz`")?;
             let sp = j.path.key("slice");

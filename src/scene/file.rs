@@ -358,6 +358,45 @@ pub struct ObjectFile {
     /// A static collider of the simulation's bodies (plane, box, sphere or mesh; default
     /// `false`).
     pub collider: Option<bool>,
+    /// How a `particles` shape's particles are born (needs that shape and a `[simulation]`).
+    pub emitter: Option<EmitterFile>,
+}
+
+/// `[objects.emitter]`: where, when and how fast a particle system's particles are born, and
+/// how they bounce. The birth region and the direction are in the object's space.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmitterFile {
+    /// Particles per second (particle `k` is born at `k / rate`); or `burst`.
+    pub rate: Option<f64>,
+    /// All particles born at t = 0; or `rate`.
+    pub burst: Option<bool>,
+    /// Seconds (default: forever).
+    pub lifetime: Option<f64>,
+    /// The birth region (default `{ point = {} }`).
+    pub shape: Option<EmitterShapeFile>,
+    /// The velocity cone's axis, object space (default `[0, 1, 0]`).
+    pub direction: Option<[f64; 3]>,
+    /// The cone's half-angle, degrees (default 0).
+    pub spread_deg: Option<f64>,
+    /// `[min, max]` birth speed, m/s (default `[1, 1]`).
+    pub speed: Option<[f64; 2]>,
+    /// `k` of the drag acceleration `-k v`, 1/s (default 0).
+    pub drag: Option<f64>,
+    /// Against the colliders, 0 to 1 (default 0.5).
+    pub restitution: Option<f64>,
+    /// Coulomb coefficient against the colliders (default 0.5).
+    pub friction: Option<f64>,
+}
+
+/// The birth region of `[objects.emitter]`: `{ point = {} }`, `{ disc = { radius } }` (in the
+/// xz-plane) or `{ box = { half_size } }`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum EmitterShapeFile {
+    Point {},
+    Disc { radius: f64 },
+    Box { half_size: [f64; 3] },
 }
 
 /// A shape in object space (ARCHITECTURE.md: Contracts, the scene file).
@@ -396,6 +435,19 @@ pub enum ShapeFile {
     },
     /// The quaternion Julia set `z <- z^2 + c`, sliced to 3D (ARCHITECTURE.md: Contracts, the scene file).
     Julia(Box<JuliaFile>),
+    /// A static point cloud: spheres read from a CSV or PLY file.
+    Spheres {
+        /// Relative to the scene file's folder.
+        path: String,
+        /// The radius of spheres the file gives none.
+        radius: Option<f64>,
+    },
+    /// A particle system, born by the object's `[objects.emitter]`, simulated at load.
+    Particles {
+        count: u64,
+        radius: f64,
+        seed: Option<u64>,
+    },
 }
 
 /// `shape = { julia = { c_wxyz = [...], iterations = 10, threshold = 1e-3, slice = {...} } }`.
@@ -436,6 +488,8 @@ impl ShapeFile {
             ShapeFile::Torus { .. } => "torus",
             ShapeFile::Mesh { .. } => "mesh",
             ShapeFile::Julia(_) => "julia",
+            ShapeFile::Spheres { .. } => "spheres",
+            ShapeFile::Particles { .. } => "particles",
         }
     }
 }

@@ -140,6 +140,9 @@ pub struct Scene {
     pub(crate) captions: Vec<caption::CaptionSpec>,
     /// The baked rigid bodies (`ObjectSpec::body` indexes them).
     pub(crate) bodies: Vec<BodySpec>,
+    /// The baked particle systems (`ObjectSpec::particles` indexes them): their sphere sets
+    /// are rebuilt per frame.
+    pub(crate) particles: Vec<ParticleSpec>,
 }
 
 /// One object's place at one frame, in f64 (what `inbetween sample` prints).
@@ -247,6 +250,28 @@ pub(crate) struct ObjectSpec {
     pub path: FieldPath,
     /// Moved by the simulation: an index into `Scene::bodies` (set once the bake is done).
     pub body: Option<usize>,
+    /// A particle system: an index into `Scene::particles` (drawn in world space).
+    pub particles: Option<usize>,
+}
+
+/// A baked particle system: the shape slot its per-frame sphere set fills, the particles'
+/// radius, and their world-space centres at every frame from `first_frame` to the scene's last.
+#[derive(Debug, Clone)]
+pub(crate) struct ParticleSpec {
+    pub shape: usize,
+    pub radius: f32,
+    pub first_frame: u64,
+    pub bake: std::sync::Arc<crate::sim::particles::ParticleBake>,
+}
+
+impl ParticleSpec {
+    /// The live particles' centres at frame `frame` (held before the first and after the last
+    /// frame of the range).
+    pub fn live(&self, frame: u64) -> &[[f32; 3]] {
+        self.bake
+            .live(frame.saturating_sub(self.first_frame) as usize)
+            .1
+    }
 }
 
 /// A baked rigid body: its centre of mass and orientation over time, and where the object's

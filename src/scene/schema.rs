@@ -22,7 +22,8 @@ use serde_json::{Map, Value, json};
 
 use super::file::{ENGINES, LIGHT_KINDS, PATTERN_KIND_PARAMS, PATTERN_SPACES, STRIPE_AXES};
 use super::load::{
-    DEFAULT_GRAVITY, DEFAULT_JULIA_ITERATIONS, DEFAULT_JULIA_THRESHOLD, DEFAULT_STEP,
+    DEFAULT_GRAVITY, DEFAULT_JULIA_ITERATIONS, DEFAULT_JULIA_THRESHOLD, DEFAULT_PARTICLE_FRICTION,
+    DEFAULT_PARTICLE_RESTITUTION, DEFAULT_STEP,
 };
 use super::reference::{Reference, ReferenceError};
 use super::value::Variables;
@@ -41,6 +42,7 @@ use crate::render::frame::{
 };
 use crate::render::material::Material;
 use crate::scene::caption::{MAX_CAPTION_CHARS, MAX_CAPTION_SIZE};
+use crate::sim::particles::MAX_PARTICLES;
 use crate::sim::rigid::Integrator;
 use crate::sim::world::MAX_STEP;
 
@@ -612,6 +614,7 @@ fn object(b: &SchemaBuilder) -> Value {
             ("visible", boolean()),
             ("body", body(b)),
             ("collider", boolean()),
+            ("emitter", emitter(b)),
         ],
         &["name"],
     )
@@ -669,6 +672,68 @@ fn body(b: &SchemaBuilder) -> Value {
     body["oneOf"] = json!([{ "required": ["mass"] }, { "required": ["density"] }]);
     body["x-taplo"] = json!({ "initKeys": ["mass"] });
     body
+}
+
+/// `[objects.emitter]`.
+fn emitter(b: &SchemaBuilder) -> Value {
+    let non_negative = || json!({ "type": "number", "minimum": 0 });
+    let region = one_kind(
+        b,
+        "emitter shape",
+        vec![
+            (
+                "point",
+                json!({ "type": "object", "additionalProperties": false, "maxProperties": 0 }),
+            ),
+            (
+                "disc",
+                b.table(
+                    "emitter shape.disc",
+                    vec![("radius", non_negative())],
+                    &["radius"],
+                ),
+            ),
+            (
+                "box",
+                b.table(
+                    "emitter shape.box",
+                    vec![("half_size", tuple(non_negative(), 3))],
+                    &["half_size"],
+                ),
+            ),
+        ],
+    );
+    b.table(
+        "[objects.emitter]",
+        vec![
+            ("rate", number()),
+            ("burst", boolean()),
+            ("lifetime", number()),
+            ("shape", defaulted(region, json!({ "point": {} }))),
+            (
+                "direction",
+                defaulted(tuple(number(), 3), json!([0.0, 1.0, 0.0])),
+            ),
+            (
+                "spread_deg",
+                defaulted(number_within(0.0, 180.0), json!(0.0)),
+            ),
+            (
+                "speed",
+                defaulted(tuple(non_negative(), 2), json!([1.0, 1.0])),
+            ),
+            ("drag", defaulted(non_negative(), json!(0.0))),
+            (
+                "restitution",
+                defaulted(number_within(0.0, 1.0), json!(DEFAULT_PARTICLE_RESTITUTION)),
+            ),
+            (
+                "friction",
+                defaulted(non_negative(), json!(DEFAULT_PARTICLE_FRICTION)),
+            ),
+        ],
+        &[],
+    )
 }
 
 /// `shape = { KIND = { ... } }`.
@@ -768,6 +833,32 @@ fn shape(b: &SchemaBuilder) -> Value {
                         ("slice", slice),
                     ],
                     &["c_wxyz"],
+                ),
+            ),
+            (
+                "spheres",
+                kind(
+                    "spheres",
+                    vec![
+                        ("path", json!({ "type": "string", "minLength": 1 })),
+                        ("radius", size()),
+                    ],
+                    &["path"],
+                ),
+            ),
+            (
+                "particles",
+                kind(
+                    "particles",
+                    vec![
+                        ("count", integer_within(1, MAX_PARTICLES.into())),
+                        ("radius", size()),
+                        (
+                            "seed",
+                            defaulted(integer_within(0, i64::MAX as u64), json!(0)),
+                        ),
+                    ],
+                    &["count", "radius"],
                 ),
             ),
         ],

@@ -14,9 +14,9 @@ use glam::{DAffine3, DMat3, DQuat};
 
 use super::*;
 use crate::interp::rotation_curve::Orientation;
-use crate::scene::BodySpec;
 use crate::scene::file::{BodyFile, ENGINES, SimulationFile};
 use crate::scene::value::AnimatedScalar;
+use crate::scene::{BodySpec, ParticleSpec};
 use crate::sim::collide::{Collider, CollisionShape};
 use crate::sim::inertia::Solid;
 use crate::sim::rigid::Integrator;
@@ -90,8 +90,9 @@ struct Clock<'a> {
 }
 
 impl Loader<'_> {
-    /// The bodies of the scene, baked; sets each body object's `body` index. Nothing to do
-    /// (and no `[simulation]` needed) when no object has a body or is a collider.
+    /// The bodies and the particle systems of the scene, baked; sets each body object's `body`
+    /// index (and each particle object's `particles`). Nothing to do (and no `[simulation]`
+    /// needed) when no object has a body, particles or an emitter, or is a collider.
     pub(super) fn simulation(
         &self,
         file: &SceneFile,
@@ -100,16 +101,23 @@ impl Loader<'_> {
         variables: &[AnimatedScalar],
         settings: &SceneSettings,
         shapes: &[Shape],
-    ) -> Result<Vec<BodySpec>> {
+    ) -> Result<(Vec<BodySpec>, Vec<ParticleSpec>)> {
         let root = FieldPath::root();
-        let first_use = file
-            .objects
-            .iter()
-            .enumerate()
-            .find(|(_, o)| o.body.is_some() || o.collider == Some(true));
+        let particles = |o: &ObjectFile| matches!(o.shape, Some(ShapeFile::Particles { .. }));
+        let first_use = file.objects.iter().enumerate().find(|(_, o)| {
+            o.body.is_some() || o.collider == Some(true) || particles(o) || o.emitter.is_some()
+        });
         let Some(sim) = &file.simulation else {
             if let Some((i, o)) = first_use {
-                let key = if o.body.is_some() { "body" } else { "collider" };
+                let key = if o.body.is_some() {
+                    "body"
+                } else if o.collider == Some(true) {
+                    "collider"
+                } else if particles(o) {
+                    "shape"
+                } else {
+                    "emitter"
+                };
                 return Err(self.error(
                     &root.key("objects").index(i).key(key),
                     format!(
@@ -119,7 +127,7 @@ impl Loader<'_> {
                     ),
                 ));
             }
-            return Ok(Vec::new());
+            return Ok((Vec::new(), Vec::new()));
         };
         let sp = root.key("simulation");
         let mut world = self.world(sim, &sp, settings)?;
@@ -152,6 +160,12 @@ impl Loader<'_> {
                 world.bodies.push(body);
             }
         }
+        let baked_particles = self.particles(
+            file,
+            objects,
+            settings,
+            (world.step, world.gravity, &world.colliders),
+        )?;
         let t_end = settings.frames.last as f64 / settings.fps;
         let tracks = world
             .bake(t_end)
@@ -178,7 +192,7 @@ impl Loader<'_> {
                 origin_in_body,
             });
         }
-        Ok(out)
+        Ok((out, baked_particles))
     }
 
     /// `[simulation]`: the step (at most a frame), the gravity and the engine.
@@ -227,7 +241,7 @@ impl Loader<'_> {
     }
 
     /// The object's world transform if it, and every parent, is placed by constants.
-    fn static_world(&self, i: usize, objects: &[ObjectSpec]) -> Option<DAffine3> {
+    pub(super) fn static_world(&self, i: usize, objects: &[ObjectSpec]) -> Option<DAffine3> {
         let o = &objects[i];
         if o.body.is_some() {
             return None;

@@ -17,6 +17,7 @@ mod julia;
 mod light;
 mod material;
 mod object;
+mod particles;
 mod shape;
 
 /// The simulation's and the Julia set's defaults, for the JSON Schema.
@@ -24,6 +25,7 @@ pub use body::{DEFAULT_GRAVITY, DEFAULT_STEP};
 pub use julia::{
     DEFAULT_ITERATIONS as DEFAULT_JULIA_ITERATIONS, DEFAULT_THRESHOLD as DEFAULT_JULIA_THRESHOLD,
 };
+pub use particles::{DEFAULT_PARTICLE_FRICTION, DEFAULT_PARTICLE_RESTITUTION};
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -336,7 +338,8 @@ impl Loader<'_> {
             objects.push(self.object(o, shape, material, &object_names, &vars, &p)?);
         }
 
-        let bodies = self.simulation(file, &mut objects, &vars, &variables, &settings, &shapes)?;
+        let (bodies, particles) =
+            self.simulation(file, &mut objects, &vars, &variables, &settings, &shapes)?;
 
         let camera = self.camera(&file.camera, &object_names, &vars, &root.key("camera"))?;
 
@@ -387,9 +390,11 @@ impl Loader<'_> {
             julia,
             captions,
             bodies,
+            particles,
         };
-        // Julia sets were placeholders until the scene could be sampled: their first frame's.
-        if !scene.julia.is_empty() {
+        // Julia sets and particles were placeholders until the scene could be sampled: their
+        // first frame's.
+        if !scene.julia.is_empty() || !scene.particles.is_empty() {
             let first = scene.settings.frames.first;
             scene.shapes = scene.shapes_with_pixel_angle(first, 0.0)?.into_owned();
         }

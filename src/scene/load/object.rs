@@ -125,6 +125,7 @@ impl Loader<'_> {
             visible: o.visible.unwrap_or(true),
             path: p.clone(),
             body: None,
+            particles: None,
         })
     }
 }

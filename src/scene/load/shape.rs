@@ -1,7 +1,10 @@
 //! Shapes of the scene file, checked and built once: analytic shapes with positive sizes, meshes
-//! loaded relative to the scene file (each file read once, shared by every object using it).
+//! loaded relative to the scene file (each file read once, shared by every object using it),
+//! point clouds (CSV or PLY, relative to the scene file) and the placeholders of particle
+//! systems (their spheres come from the bake, per frame).
 
 use super::*;
+use crate::geometry::spheres::SphereSet;
 
 impl Loader<'_> {
     pub(super) fn shape(
@@ -75,6 +78,34 @@ impl Loader<'_> {
                 )
                 .map_err(|e| at("minor_radius", e))?,
             ),
+            ShapeFile::Particles { radius, .. } => {
+                // A placeholder of the right size: the bake's spheres replace it per frame.
+                Shape::Sphere(Sphere::new(finite(*radius, "radius")?).map_err(|e| at("radius", e))?)
+            }
+            ShapeFile::Spheres { path, radius } => {
+                let radius = match radius {
+                    Some(r) => Some(
+                        Sphere::new(finite(*r, "radius")?)
+                            .map_err(|e| at("radius", e))?
+                            .radius,
+                    ),
+                    None => None,
+                };
+                let folder = self.file.parent().unwrap_or(Path::new(""));
+                let full = folder.join(path);
+                if !full.is_file() {
+                    return Err(self.error(
+                        &p.key("path"),
+                        format!(
+                            "sphere file {} not found (paths are relative to the scene file's folder)",
+                            full.display()
+                        ),
+                    ));
+                }
+                let set = SphereSet::from_file(&full, radius)
+                    .map_err(|e| self.error(&p.key("path"), e.to_string()))?;
+                Shape::Spheres(Arc::new(set))
+            }
             ShapeFile::Julia(_) => {
                 // Its parameters move: `Loader::julia` builds it with them.
                 return Err(self.error(
