@@ -4,7 +4,8 @@
 //!
 //! A [`SphereSet`] holds each sphere as one `Vec4` (centre `xyz`, radius `w`: 16 bytes, no heap
 //! allocation per sphere), stored in the BVH's leaf order, and an eight-wide compressed BVH built
-//! over the spheres' boxes with obvhs' PLOC builder, with the mesh's preset. The walk is the
+//! with obvhs' PLOC builder (the mesh's preset) over the boxes of pairs of spheres consecutive
+//! in Morton order (`GROUP`), plus one `u32` per pair (where its spheres start). The walk is the
 //! mesh's (`mesh/traverse.rs`: obvhs' `traverse!` with our node test); the ray–sphere test is
 //! [`Sphere`](super::shapes::Sphere)'s precise quadratic about each centre. Nothing in the walk
 //! allocates, locks or dispatches dynamically.
@@ -36,7 +37,8 @@ pub const MAX_SPHERES: usize = 16_777_216;
 /// The largest coordinate magnitude of a sphere's centre (as a mesh vertex's).
 pub const MAX_CENTRE: f32 = 1e15;
 
-/// The BVH preset: the mesh's (`very_fast_build`: PLOC, up to 3 spheres a leaf).
+/// The BVH preset: the mesh's (`very_fast_build`: PLOC, up to 3 groups of spheres a leaf; one
+/// group a leaf traced no faster on the 1M grid).
 const BUILD_PARAMS: BvhBuildParams = BvhBuildParams::very_fast_build();
 
 /// Why a sphere set could not be built.
@@ -60,12 +62,15 @@ pub enum SpheresError {
 /// Spheres in object space with their own CWBVH, ready for intersection.
 ///
 /// Invariants: at least one sphere; centres finite within [`MAX_CENTRE`]; radii in
-/// [`MIN_SIZE`]`..=`[`MAX_SIZE`]; `spheres[i]` is the sphere of BVH leaf slot `i`; the BVH is at
-/// most `STACK_SIZE` levels deep.
+/// [`MIN_SIZE`]`..=`[`MAX_SIZE`]; BVH slot `i` holds `spheres[starts[i]..starts[i + 1]]` (at
+/// most [`GROUP`]); the BVH is at most `STACK_SIZE` levels deep.
 pub struct SphereSet {
     bvh: CwBvh,
-    /// Centre and radius per BVH slot.
+    /// Centre and radius, in groups of up to [`GROUP`] in BVH leaf order.
     spheres: Vec<Vec4>,
+    /// The first sphere of BVH slot `i`'s group is `spheres[starts[i]]`, its last before
+    /// `starts[i + 1]`.
+    starts: Vec<u32>,
     bounds: Aabb,
 }
 
@@ -95,13 +100,22 @@ impl SphereSet {
                 return Err(SpheresError::BadRadius { index, radius: s.w });
             }
         }
-        let aabbs: Vec<Aabb> = spheres.iter().map(|&s| sphere_box(s)).collect();
         let mut bounds = Aabb::empty();
-        for b in &aabbs {
-            bounds = bounds.union(b);
+        for &s in &spheres {
+            bounds = bounds.union(&sphere_box(s));
         }
+        // Morton order, so that every run of GROUP consecutive spheres is a tight cluster.
+        let spheres = morton_sorted(spheres, &bounds);
+        let aabbs: Vec<Aabb> = spheres
+            .chunks(GROUP)
+            .map(|g| {
+                g.iter()
+                    .fold(Aabb::empty(), |b, &s| b.union(&sphere_box(s)))
+            })
+            .collect();
         let mut bvh = build_cwbvh(&aabbs, BUILD_PARAMS, &mut Duration::default());
         drop(aabbs);
+        bvh.nodes.shrink_to_fit();
         let depth = bvh_depth(&bvh);
         if depth >= STACK_SIZE {
             return Err(SpheresError::TooDeep {
@@ -109,28 +123,23 @@ impl SphereSet {
                 limit: STACK_SIZE - 1,
             });
         }
+        // Groups in leaf order (each group's spheres stay together); the last group may be
+        // short, so the groups are gathered rather than swapped.
         let order = std::mem::take(&mut bvh.primitive_indices);
-        let spheres = if order.len() == spheres.len() {
-            // Permute in place (cycle by cycle), so that no second copy of the spheres is made.
-            let mut spheres = spheres;
-            let mut order = order;
-            for start in 0..order.len() {
-                let mut slot = start;
-                while order[slot] as usize != start {
-                    let from = order[slot] as usize;
-                    spheres.swap(slot, from);
-                    order[slot] = slot as u32;
-                    slot = from;
-                }
-                order[slot] = slot as u32;
-            }
-            spheres
-        } else {
-            order.iter().map(|&i| spheres[i as usize]).collect()
-        };
+        let mut sorted = Vec::with_capacity(spheres.len());
+        let mut starts = Vec::with_capacity(order.len() + 1);
+        for &g in &order {
+            starts.push(sorted.len() as u32);
+            let first = g as usize * GROUP;
+            sorted.extend_from_slice(&spheres[first..(first + GROUP).min(spheres.len())]);
+        }
+        starts.push(sorted.len() as u32);
+        drop(spheres);
+        let spheres = sorted;
         Ok(SphereSet {
             bvh,
             spheres,
+            starts,
             bounds,
         })
     }
@@ -158,8 +167,40 @@ impl SphereSet {
     /// Bytes held: the spheres and the BVH nodes.
     pub fn memory_bytes(&self) -> usize {
         self.spheres.capacity() * std::mem::size_of::<Vec4>()
+            + self.starts.capacity() * 4
             + self.bvh.nodes.capacity() * std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
     }
+}
+
+/// Spheres per BVH primitive: the BVH is built over boxes of this many spheres consecutive in
+/// Morton order, which halves the builder's memory (obvhs' PLOC and its CWBVH conversion take
+/// about 250 bytes per primitive at their peak) and time, for a few more sphere tests per leaf.
+/// On the 1M-sphere grid (examples/sphere_grid.rs, 1280x720, 2 threads): groups of 1, 2 and 4
+/// peaked at 285, 168 and 112 MB and took 1.9, 2.0 and 3.0 s (tracing slows with bigger groups).
+const GROUP: usize = 2;
+
+/// `spheres` sorted by the 30-bit Morton code of their centres in `bounds`.
+fn morton_sorted(spheres: Vec<Vec4>, bounds: &Aabb) -> Vec<Vec4> {
+    let size = (bounds.max - bounds.min).max(Vec3A::splat(f32::MIN_POSITIVE));
+    let spread = |v: u32| {
+        let mut x = v & 0x3ff;
+        x = (x | (x << 16)) & 0x0300_00ff;
+        x = (x | (x << 8)) & 0x0300_f00f;
+        x = (x | (x << 4)) & 0x030c_30c3;
+        (x | (x << 2)) & 0x0924_9249
+    };
+    let mut keys: Vec<(u32, u32)> = spheres
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let q = ((Vec3A::from(s.truncate()) - bounds.min) / size * 1023.0)
+                .clamp(Vec3A::ZERO, Vec3A::splat(1023.0));
+            let code = spread(q.x as u32) | (spread(q.y as u32) << 1) | (spread(q.z as u32) << 2);
+            (code, i as u32)
+        })
+        .collect();
+    keys.sort_unstable();
+    keys.iter().map(|&(_, i)| spheres[i as usize]).collect()
 }
 
 /// The box of a sphere, grown by a relative `1e-5` of its radius so that rounding in the node

@@ -57,7 +57,7 @@ impl Intersect for SphereSet {
 }
 
 impl SphereSet {
-    /// Closest-hit traversal: the BVH slot and `t` of the hit, and the nodes and spheres
+    /// Closest-hit traversal: the index into `spheres` and `t` of the hit, and the nodes and spheres
     /// visited. `a = |ray.dir|²`.
     #[inline(always)]
     fn closest(
@@ -82,13 +82,16 @@ impl SphereSet {
                 node_hitmask(node, r, t_min, best_t)
             },
             {
-                prims += 1;
                 let slot = state.primitive_id as usize;
-                let s = self.spheres[slot];
-                let o = ray.origin - Vec3A::from(s.truncate());
-                if let Some(t) = nearest_on_sphere(o, ray.dir, a, s.w, t_min, best_t) {
-                    best_t = t;
-                    best = slot;
+                let group = self.starts[slot] as usize..self.starts[slot + 1] as usize;
+                for k in group {
+                    prims += 1;
+                    let s = self.spheres[k];
+                    let o = ray.origin - Vec3A::from(s.truncate());
+                    if let Some(t) = nearest_on_sphere(o, ray.dir, a, s.w, t_min, best_t) {
+                        best_t = t;
+                        best = k;
+                    }
                 }
             }
         );
@@ -112,12 +115,16 @@ impl SphereSet {
                     node_hitmask(node, r, t_min, t_max)
                 },
                 {
-                    prims += 1;
-                    let s = self.spheres[state.primitive_id as usize];
-                    let o = ray.origin - Vec3A::from(s.truncate());
-                    if nearest_on_sphere(o, ray.dir, a, s.w, t_min, t_max).is_some() {
-                        hit = true;
-                        break 'traversal;
+                    let slot = state.primitive_id as usize;
+                    let group = self.starts[slot] as usize..self.starts[slot + 1] as usize;
+                    for k in group {
+                        prims += 1;
+                        let s = self.spheres[k];
+                        let o = ray.origin - Vec3A::from(s.truncate());
+                        if nearest_on_sphere(o, ray.dir, a, s.w, t_min, t_max).is_some() {
+                            hit = true;
+                            break 'traversal;
+                        }
                     }
                 }
             );
