@@ -50,22 +50,29 @@
 //!
 //! 1. The ray's chord of the bounding sphere ([`Julia::radius`]); a ray that misses it costs that
 //!    test only (`cost.steps` stays 0).
-//! 2. From the entry point (or from `t_min` when that is inside), steps of the estimate less
-//!    [`SHELL_FRACTION`] `· ε`, until the estimate is below ε (a hit) or the ray leaves the
-//!    sphere or `t_max`, for at most [`MAX_STEPS`] evaluations (a ray that enters the sphere
-//!    where the estimate is already below ε hits there: the ε-shell of a set that reaches its
-//!    bound, the unit ball of `c = 0`, is cut by the sphere). Plain sphere tracing (steps of
+//! 2. From the entry point (or from `t_min` when that is inside), sphere tracing on the safe
+//!    radius `r = d − ` [`SHELL_FRACTION`] `· ε`, until the estimate is below ε (a hit) or the ray
+//!    leaves the sphere or `t_max`, for at most [`MAX_STEPS`] evaluations (a ray that enters the
+//!    sphere where the estimate is already below ε hits there: the ε-shell of a set that reaches
+//!    its bound, the unit ball of `c = 0`, is cut by the sphere). Plain sphere tracing (steps of
 //!    the estimate, or of a fixed fraction of it, POV-Ray's way) stops where the estimate is
 //!    below ε but can step clean over a place where it only dips below ε, a thin sheet or a
 //!    grazing silhouette: from an estimate `d` a step of `k d` only guarantees, were the estimate
-//!    1-Lipschitz, that it stays above `(1 − k) d`. Stepping `d − 0.95 ε` instead guarantees it
-//!    stays above `0.95 ε` (Lipschitz 1; Hart's estimate near the set changes at about half that
-//!    rate, being about half the distance), so only dips of less than 5 % of ε can be missed,
-//!    and the steps never shrink below `0.05 ε` (no Zeno crawl onto the shell). Measured in the
-//!    tests: on 2 × 2000 random rays the tracer never passes the first crossing found by
-//!    marching in steps of 1e-4 by more than 9e-5 (ε = 1e-3), where steps of `d / 2` pass it
-//!    by up to 1.4e-2 on the dendrite; 160×120 silhouettes agree with the dense march on every
-//!    pixel; and it takes about 30 % fewer steps than `d / 2`.
+//!    1-Lipschitz, that it stays above `(1 − k) d`. Stepping within `d − 0.95 ε` instead
+//!    guarantees it stays above `0.95 ε` (Lipschitz 1; Hart's estimate near the set changes at
+//!    about half that rate, being about half the distance), so only dips of less than 5 % of ε
+//!    can be missed, and the steps never shrink below `0.05 ε` (no Zeno crawl onto the shell).
+//!    The steps are over-relaxed (Keinert et al. 2014; `march.rs`): `ω r` with `ω` from the
+//!    estimate's slope along the ray, kept only where the safe spheres of the two ends overlap,
+//!    so every point passed over is covered by a safe sphere as in the plain march; where they
+//!    do not, the march goes back and steps `r`. The hit is the first crossing of `d = ε` between
+//!    the last covered point and the first point in the shell, refined by Illinois regula falsi
+//!    to within [`REFINE_TOLERANCE`] `· ε`. Measured in the tests: on 2 × 2000 random rays the
+//!    tracer never passes the first crossing found by marching in steps of 1e-4 by more than
+//!    4.6e-4 (ε = 1e-3; 9e-5 with plain steps, which land in more of the dips by chance); 160×120
+//!    silhouettes agree with the dense march on every pixel. On the benchmark frame
+//!    (`benches/scenes/julia_benchmark.toml`) it takes 28.8 estimates a pixel where plain steps
+//!    took 45.4, and plain steps about 30 % fewer than steps of `d / 2`.
 //! 3. A ray that starts inside the sphere with the estimate already below ε starts on (or in) the
 //!    surface: secondary rays leave a hit point by much less than ε. It walks in steps of ε until
 //!    the estimate rises above ε. If the walk met negative estimates (the origin was inside the
@@ -88,9 +95,13 @@ use super::intersect::{Aabb, Cost, Intersect, SurfaceHit};
 use super::ray::Ray;
 use super::shapes::{BOUNDS_PAD, ShapeError, atan2_turns, turn_about_y};
 
+mod ln;
+mod march;
 mod packet;
 mod quat;
 
+pub use march::{MAX_OMEGA, REFINE_TOLERANCE, RELAX};
+use march::{March, Next};
 pub use packet::{LANES, Query};
 use quat::{Q4, SliceMap};
 
@@ -308,7 +319,7 @@ impl Julia {
             c,
             slice: SliceMap::new(w0, Q4::from_glam(left), Q4::from_glam(right)),
             escape2,
-            ln_escape2: escape2.ln(),
+            ln_escape2: ln::ln(escape2),
             radius4: radius4 as f32,
             radius: radius as f32,
             half_pixel: 0.5 * params.pixel_angle,
@@ -361,7 +372,7 @@ impl Julia {
         let n_max = self.params.iterations;
         // Escaped at step n, or not within n_max steps (then m2 ≤ E² and the estimate is ≤ 0).
         let level = exp2_neg(n as i32 - n_max as i32) * self.ln_escape2;
-        let de = 0.25 * root * (m2.ln() - level);
+        let de = 0.25 * root * (ln::ln(m2) - level);
         // NaN only from 0 · ∞ (an orbit through 0 or a derivative that overflowed): on the set.
         if de.is_nan() { 0.0 } else { de }
     }
@@ -411,84 +422,12 @@ impl Julia {
         t_max: f32,
         cost: &mut Cost,
     ) -> Option<(f32, Vec3A)> {
-        let len2 = ray.dir.length_squared();
-        if !(ray.origin.is_finite() && len2.is_normal() && t_min < t_max) {
-            return None;
-        }
-        let t_min = t_min.max(0.0);
-        // 1. The chord of the bounding sphere, in f64.
-        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
-        let len2 = d.length_squared();
-        let len = len2.sqrt();
-        let t_mid = -o.dot(d) / len2;
-        let m2 = (o + d * t_mid).length_squared();
-        let r = f64::from(self.radius);
-        if !(m2 < r * r) {
-            return None;
-        }
-        let half = (r * r - m2).sqrt() / len;
-        let t_in = t_mid - half;
-        let t0 = t_in.max(f64::from(t_min));
-        let t1 = (t_mid + half).min(f64::from(t_max));
-        if !(t0 < t1) {
-            return None;
-        }
-        let from_outside = t_in > f64::from(t_min);
-        let base = (o + d * t0).as_vec3a();
-        let u = (d / len).as_vec3a();
-        let d0 = (t0 * len) as f32; // distance of `base` from the origin
-        let s_end = ((t1 - t0) * len) as f32;
-        let q0 = self.slice.map(base);
-        let [ax, ay, az] = self.slice.axes;
-        // The march runs in R⁴ along the image of the unit direction.
-        let step4 = ax.scale(u.x).add(ay.scale(u.y)).add(az.scale(u.z));
-        let at = |s: f32| q0.add(step4.scale(s));
-        let hit = |s: f32| {
-            let t = (t0 + f64::from(s) / len) as f32;
-            (t > t_min && t < t_max).then(|| (t, base + u * s))
-        };
-
-        let mut s = 0.0f32;
-        let mut de = self.estimate(q0);
-        let mut steps = 1;
-        if de < self.epsilon(d0) {
-            if from_outside {
-                // The shell around the set reaches the sphere here.
-                cost.steps += steps;
-                return hit(0.0);
-            }
-            // 3. Starting on the surface: walk out of it.
-            let mut inside = de < 0.0;
-            loop {
-                s += self.epsilon(d0 + s);
-                if s >= s_end || steps >= MAX_STEPS {
-                    cost.steps += steps;
-                    return None;
-                }
-                de = self.estimate(at(s));
-                steps += 1;
-                inside |= de < 0.0;
-                if de >= self.epsilon(d0 + s) {
-                    break;
-                }
-            }
-            if inside {
-                cost.steps += steps;
-                return hit(s);
-            }
-        }
-        // 2. Sphere tracing.
+        let mut march = March::new(self, ray, t_min, t_max)?;
         loop {
-            s += de - SHELL_FRACTION * self.epsilon(d0 + s);
-            if !(s < s_end) || steps >= MAX_STEPS {
-                cost.steps += steps;
-                return None;
-            }
-            de = self.estimate(at(s));
-            steps += 1;
-            if de < self.epsilon(d0 + s) {
-                cost.steps += steps;
-                return hit(s);
+            let de = self.estimate(march.point());
+            if let Next::Done(hit) = march.advance(self, de) {
+                cost.steps += march.steps;
+                return hit;
             }
         }
     }

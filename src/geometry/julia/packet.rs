@@ -14,20 +14,25 @@
 //!
 //! Every lane performs the scalar code's operations in the scalar code's order, without fused
 //! multiply-adds: `z² + c` as `((r r − i i) − j j) − k k + c_r` and `(2 r) i + c_i`, `|z|²` as
-//! `((r r + i i) + j j) + k k`, `|z'|² ← |z'|² (4 |z|²)`. The end of the estimate (the logarithm,
-//! the level of the iteration limit) is the scalar code's own function
-//! ([`Julia::finish_estimate`]), called per lane, after the quotient and the square root taken
-//! lane-wise (IEEE operations, the same in either form). The march is the scalar march's state machine,
-//! one step per estimate. So a lane returns the scalar [`Julia::hit_point`]'s hit, `t` and point
-//! to the bit, and the same step count (tested: `tests/packet.rs`), whatever the CPU.
+//! `((r r + i i) + j j) + k k` (the squares computed once and shared by both, the same products),
+//! `|z'|² ← |z'|² (4 |z|²)`. The end of the estimate ([`Julia::finish_estimate`]) runs lane-wise
+//! in its order: the quotient and the square root (IEEE operations, the same in either form), the
+//! level of the iteration limit as a power of two built from its bits, and the logarithm of
+//! `ln.rs`, whose lanes equal its scalar form bit for bit. Each lane's march is the scalar
+//! tracer's own state machine (`march.rs`), one step per estimate. So a lane returns the scalar
+//! [`Julia::hit_point`]'s hit, `t` and point to the bit, and the same step count (tested:
+//! `tests/packet.rs`), whatever the CPU.
 //!
 //! Nothing here allocates, locks or dispatches dynamically.
 
 use glam::Vec3A;
-use wide::f32x8;
+use wide::{f32x8, i32x8};
 
+use super::ln::ln8;
+
+use super::Julia;
+use super::march::{March, Next};
 use super::quat::Q4;
-use super::{Julia, MAX_STEPS, SHELL_FRACTION};
 use crate::geometry::intersect::Cost;
 use crate::geometry::ray::Ray;
 
@@ -40,175 +45,6 @@ pub(super) const IDLE: Q4 = Q4::new(1e15, 0.0, 0.0, 0.0);
 
 /// One ray of a packet: `(ray, t_min, t_max)`, or `None` for an idle lane.
 pub type Query = Option<(Ray, f32, f32)>;
-
-/// The march of one ray along its chord of the bounding sphere: what [`Julia::hit_point`] sets
-/// up before its first estimate, and where it is.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct March {
-    /// The quaternion of the chord's start and the image of the unit direction.
-    q0: Q4,
-    step4: Q4,
-    /// The chord's start in object space and the unit direction.
-    base: Vec3A,
-    u: Vec3A,
-    /// The ray parameter of the start, the direction's length.
-    t0: f64,
-    len: f64,
-    /// The start's distance from the ray origin and the chord's length (object units).
-    d0: f32,
-    s_end: f32,
-    t_min: f32,
-    t_max: f32,
-    /// Whether the ray enters the sphere within `(t_min, t_max)` (else it starts inside).
-    from_outside: bool,
-    /// Distance marched along the chord, estimates evaluated, and the phase.
-    s: f32,
-    steps: u32,
-    phase: Phase,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Phase {
-    /// The estimate at the chord's start.
-    First,
-    /// Walking out of the ε-shell in steps of ε; whether a negative estimate was met.
-    Walk { inside: bool },
-    /// Sphere tracing.
-    Trace,
-}
-
-/// What one estimate did to a march.
-enum Next {
-    /// Evaluate again at the march's new `s`.
-    Evaluate,
-    /// The march is over: the hit as `(t, object point)`, or none.
-    Done(Option<(f32, Vec3A)>),
-}
-
-impl March {
-    /// The chord of `julia`'s bounding sphere that the ray crosses within `(t_min, t_max)`, in
-    /// f64; `None` for a bad ray or one that misses the sphere (module docs of `mod.rs`,
-    /// "Tracing", step 1).
-    pub(super) fn new(julia: &Julia, ray: &Ray, t_min: f32, t_max: f32) -> Option<March> {
-        let len2 = ray.dir.length_squared();
-        if !(ray.origin.is_finite() && len2.is_normal() && t_min < t_max) {
-            return None;
-        }
-        let t_min = t_min.max(0.0);
-        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
-        let len2 = d.length_squared();
-        let len = len2.sqrt();
-        let t_mid = -o.dot(d) / len2;
-        let m2 = (o + d * t_mid).length_squared();
-        let r = f64::from(julia.radius);
-        if !(m2 < r * r) {
-            return None;
-        }
-        let half = (r * r - m2).sqrt() / len;
-        let t_in = t_mid - half;
-        let t0 = t_in.max(f64::from(t_min));
-        let t1 = (t_mid + half).min(f64::from(t_max));
-        if !(t0 < t1) {
-            return None;
-        }
-        let base = (o + d * t0).as_vec3a();
-        let u = (d / len).as_vec3a();
-        let [ax, ay, az] = julia.slice.axes;
-        Some(March {
-            q0: julia.slice.map(base),
-            step4: ax.scale(u.x).add(ay.scale(u.y)).add(az.scale(u.z)),
-            base,
-            u,
-            t0,
-            len,
-            d0: (t0 * len) as f32,
-            s_end: ((t1 - t0) * len) as f32,
-            t_min,
-            t_max,
-            from_outside: t_in > f64::from(t_min),
-            s: 0.0,
-            steps: 0,
-            phase: Phase::First,
-        })
-    }
-
-    /// The quaternion of the next estimate.
-    #[inline(always)]
-    fn point(&self) -> Q4 {
-        match self.phase {
-            Phase::First => self.q0,
-            _ => self.q0.add(self.step4.scale(self.s)),
-        }
-    }
-
-    /// The hit at `s` along the chord, if it lies within `(t_min, t_max)`.
-    #[inline]
-    fn hit(&self, s: f32) -> Option<(f32, Vec3A)> {
-        let t = (self.t0 + f64::from(s) / self.len) as f32;
-        (t > self.t_min && t < self.t_max).then(|| (t, self.base + self.u * s))
-    }
-
-    /// A step of ε out of the shell (phase 3 of the scalar march).
-    #[inline]
-    fn walk(&mut self, julia: &Julia) -> Next {
-        self.s += julia.epsilon(self.d0 + self.s);
-        if self.s >= self.s_end || self.steps >= MAX_STEPS {
-            return Next::Done(None);
-        }
-        Next::Evaluate
-    }
-
-    /// A sphere-tracing step from the estimate `de` (phase 2 of the scalar march).
-    #[inline]
-    fn trace(&mut self, julia: &Julia, de: f32) -> Next {
-        self.s += de - SHELL_FRACTION * julia.epsilon(self.d0 + self.s);
-        if !(self.s < self.s_end) || self.steps >= MAX_STEPS {
-            return Next::Done(None);
-        }
-        self.phase = Phase::Trace;
-        Next::Evaluate
-    }
-
-    /// Takes the estimate `de` at [`March::point`] and moves on, as the scalar march does.
-    #[inline]
-    fn advance(&mut self, julia: &Julia, de: f32) -> Next {
-        self.steps += 1;
-        let eps = julia.epsilon(self.d0 + self.s);
-        match self.phase {
-            Phase::First => {
-                if de < eps {
-                    if self.from_outside {
-                        // The shell around the set reaches the sphere here.
-                        return Next::Done(self.hit(0.0));
-                    }
-                    self.phase = Phase::Walk { inside: de < 0.0 };
-                    self.walk(julia)
-                } else {
-                    self.trace(julia, de)
-                }
-            }
-            Phase::Walk { inside } => {
-                let inside = inside || de < 0.0;
-                if de >= eps {
-                    if inside {
-                        return Next::Done(self.hit(self.s));
-                    }
-                    self.trace(julia, de)
-                } else {
-                    self.phase = Phase::Walk { inside };
-                    self.walk(julia)
-                }
-            }
-            Phase::Trace => {
-                if de < eps {
-                    Next::Done(self.hit(self.s))
-                } else {
-                    self.trace(julia, de)
-                }
-            }
-        }
-    }
-}
 
 /// Eight quaternions, one per lane, component by component.
 #[derive(Clone, Copy)]
@@ -229,12 +65,6 @@ impl Q8 {
             k: f32x8::from_array(q.map(|q| q.k)),
         }
     }
-
-    /// `|q|²` in [`Q4::norm2`]'s order.
-    #[inline(always)]
-    fn norm2(&self) -> f32x8 {
-        self.r * self.r + self.i * self.i + self.j * self.j + self.k * self.k
-    }
 }
 
 impl Julia {
@@ -253,7 +83,10 @@ impl Julia {
         let escape2 = f32x8::splat(self.escape2);
         let (two, four, one) = (f32x8::splat(2.0), f32x8::splat(4.0), f32x8::splat(1.0));
         let mut z = Q8::gather(q);
-        let mut m2 = z.norm2();
+        // The squares of the components, shared by |z|² and the next squaring (the same
+        // products the scalar code computes twice).
+        let (mut rr, mut ii, mut jj, mut kk) = (z.r * z.r, z.i * z.i, z.j * z.j, z.k * z.k);
+        let mut m2 = rr + ii + jj + kk;
         let mut dz2 = one;
         let mut n = f32x8::splat(0.0);
         // Lanes still iterating: all ones where |z|² ≤ E² (false for NaN, as in the scalar test).
@@ -267,26 +100,35 @@ impl Julia {
             // are kept from the step at which each escaped.
             let r2 = two * z.r;
             z = Q8 {
-                r: z.r * z.r - z.i * z.i - z.j * z.j - z.k * z.k + cr,
+                r: rr - ii - jj - kk + cr,
                 i: r2 * z.i + ci,
                 j: r2 * z.j + cj,
                 k: r2 * z.k + ck,
             };
-            m2 = active.select(z.norm2(), m2);
+            (rr, ii, jj, kk) = (z.r * z.r, z.i * z.i, z.j * z.j, z.k * z.k);
+            m2 = active.select(rr + ii + jj + kk, m2);
             n += active & one;
             active &= m2.simd_le(escape2);
         }
-        // The quotient and the square root lane-wise (IEEE, as the scalar code's).
-        let root = (m2 / dz2).sqrt().to_array();
-        let (m2, n) = (m2.to_array(), n.to_array());
-        // Idle lanes (bit l of `busy` clear) skip the logarithm.
-        std::array::from_fn(|l| {
+        // [`Julia::finish_estimate`] lane-wise, in its order: the quotient and the square root,
+        // the level 2^(n − N) ln E² (a power of two built from its bits, 0 below f32's normal
+        // range), the logarithm ([`ln8`], lane for lane the scalar [`ln`](super::ln::ln)).
+        let root = (m2 / dz2).sqrt();
+        let biased = (n - f32x8::splat(n_max as f32) + f32x8::splat(127.0)).round_int();
+        let normal: f32x8 = wide::bytemuck::cast(biased.simd_gt(i32x8::splat(0)));
+        let pow2: f32x8 = wide::bytemuck::cast(biased << 23);
+        let level = normal.select(pow2, f32x8::splat(0.0)) * f32x8::splat(self.ln_escape2);
+        let de = f32x8::splat(0.25) * root * (ln8(m2) - level);
+        let de = de.is_nan().select(f32x8::splat(0.0), de);
+        // Idle lanes (bit l of `busy` clear) read 0.
+        let busy = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| {
             if busy >> l & 1 == 1 {
-                self.finish_estimate(m2[l], root[l], n[l] as u32)
+                f32::from_bits(u32::MAX)
             } else {
                 0.0
             }
-        })
+        }));
+        (busy & de).to_array()
     }
 
     /// The nearest hit of each of `N` queries as `(t, object point)`, lane for lane what

@@ -308,3 +308,33 @@ fn degenerate_rays_miss_without_panicking() {
         assert!((0.0..=1.0).contains(&j.ambient_occlusion(p, Vec3A::Y)));
     }
 }
+
+/// The over-relaxed march's hits are refined onto the crossing of `d = ε`: the hit point is in
+/// the shell (`d < ε`), and a point [`REFINE_TOLERANCE`]` · ε` before it along the ray is outside
+/// it (`d ≥ ε`) but for a dip that thin (at least 99 % of hits on each set).
+#[test]
+fn hits_are_refined_onto_the_crossing() {
+    for (c, n, seed) in [(SMOOTH, 10, 21), (THIN, 12, 22), (DENDRITE, 20, 23)] {
+        let j = julia(c, n);
+        let eps = j.params().threshold;
+        let rays = rays_at(&j, seed, 2000);
+        let (mut hits, mut outside_before) = (0, 0);
+        for r in &rays {
+            let Some((t, p)) = j.hit_point(r, 0.0, INF, &mut Cost::default()) else {
+                continue;
+            };
+            hits += 1;
+            assert!(j.distance_estimate(p) < eps, "{r:?}: {p} not in the shell");
+            let u = r.dir.normalize();
+            let before = p - u * (REFINE_TOLERANCE * eps * 1.01);
+            outside_before += usize::from(j.distance_estimate(before) >= eps);
+            assert!(t > 0.0);
+        }
+        println!("{c:?}: {hits} hits, {outside_before} with the point 0.1 ε before outside");
+        assert!(hits > 1000, "{hits}");
+        assert!(
+            outside_before * 100 >= hits * 99,
+            "{outside_before} of {hits}"
+        );
+    }
+}
