@@ -12,6 +12,8 @@
 //! - [`contact`]: restitution, Coulomb friction, resting contact.
 //! - [`world`]: the world and body descriptions, limits and errors.
 //! - [`bake`]: the fixed-step loop with impact events.
+//! - [`rapier`]: contacts between bodies, the same world baked by rapier3d into the same
+//!   tracks (the bake with the cargo feature `rapier`).
 //! - [`particles`]: particle systems (emitters, exact flight, bounces) and their bake.
 //! - [`track`]: the baked samples and their C1 interpolation; energies and momenta.
 //!
@@ -41,6 +43,7 @@ pub mod collide;
 pub mod contact;
 pub mod inertia;
 pub mod particles;
+pub mod rapier;
 pub mod rigid;
 pub mod track;
 pub mod world;
