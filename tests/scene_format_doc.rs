@@ -354,6 +354,10 @@ fn constants() -> BTreeMap<&'static str, Vec<f64>> {
         ("MAX_KEY_TIME", vec![MAX_KEY_TIME]),
         ("MAX_STEP", vec![inbetween::sim::world::MAX_STEP]),
         (
+            "ALLOWED_LINEAR_ERROR",
+            vec![inbetween::sim::rapier::ALLOWED_LINEAR_ERROR],
+        ),
+        (
             "MAX_SPHERES",
             vec![inbetween::geometry::spheres::MAX_SPHERES as f64],
         ),

@@ -194,9 +194,9 @@ fn bad_bodies_name_their_key() {
             "longer than a frame",
         ),
         (
-            format!("{CAMERA}[simulation]\nengine = \"rapier\"\n"),
+            format!("{CAMERA}[simulation]\nengine = \"bullet\"\n"),
             "engine = ",
-            "not in this build",
+            "unknown engine \"bullet\"",
         ),
         (
             format!(

@@ -81,12 +81,15 @@ pub struct SimulationFile {
     pub step: Option<f64>,
     /// m/s², world frame (default `[0, -9.81, 0]`).
     pub gravity: Option<[f64; 3]>,
-    /// `"inbetween"` (the default: our integrators).
+    /// `"inbetween"` (the default: our integrators, bodies against static colliders) or
+    /// `"rapier"` (rapier3d: contacts between bodies too; cargo feature `rapier`).
     pub engine: Option<String>,
 }
 
 /// The simulation engines (`[simulation] engine`); index 0 is the default.
-pub const ENGINES: [&str; 1] = ["inbetween"];
+/// Both names are known to every build; a build without the cargo feature `rapier` refuses
+/// `"rapier"` with an error that says so.
+pub const ENGINES: [&str; 2] = ["inbetween", "rapier"];
 
 /// `[objects.body]`: the object is a rigid body, moved by the simulation from its `translate`
 /// and `rotate` (constants: the state at t = 0).

@@ -21,6 +21,9 @@ use crate::scene::value::AnimatedScalar;
 use crate::scene::{BodySpec, ParticleSpec};
 use crate::sim::collide::{Collider, CollisionShape};
 use crate::sim::inertia::{Solid, mesh_properties, mesh_volume};
+use crate::sim::rapier::ContactShape;
+#[cfg(feature = "rapier")]
+use crate::sim::rapier::RapierError;
 use crate::sim::rigid::Integrator;
 use crate::sim::world::{Body, MAX_STEP, SimError, TimeFn, World};
 
@@ -28,6 +31,41 @@ use crate::sim::world::{Body, MAX_STEP, SimError, TimeFn, World};
 pub const DEFAULT_STEP: f64 = 1.0 / 240.0;
 /// The gravity of a `[simulation]` that does not say, m/s².
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
+
+/// Which engine moves the bodies (`[simulation] engine`, [`ENGINES`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Engine {
+    /// Our integrators, each body alone against the static colliders.
+    Inbetween,
+    /// rapier3d: contacts between bodies too ([`crate::sim::rapier`]).
+    #[cfg(feature = "rapier")]
+    Rapier,
+}
+
+impl Engine {
+    /// The engine's name in the scene file.
+    fn name(self) -> &'static str {
+        match self {
+            Engine::Inbetween => ENGINES[0],
+            #[cfg(feature = "rapier")]
+            Engine::Rapier => ENGINES[1],
+        }
+    }
+
+    /// Whether rapier moves the bodies (never in a build without the feature).
+    fn is_rapier(self) -> bool {
+        match self {
+            Engine::Inbetween => false,
+            #[cfg(feature = "rapier")]
+            Engine::Rapier => true,
+        }
+    }
+}
+
+/// The error of `engine = "rapier"` in a build without it.
+#[cfg(not(feature = "rapier"))]
+const NO_RAPIER: &str = "this build has no rapier engine (cargo feature `rapier`, on by default): \
+     build with the default features, or use engine \"inbetween\"";
 
 /// What the objects' shapes are as solids: sizes in object units, before the scale.
 fn solid_of(shape: &ShapeFile) -> Option<Solid> {
@@ -154,7 +192,7 @@ impl Loader<'_> {
             return Ok((Vec::new(), Vec::new()));
         };
         let sp = root.key("simulation");
-        let mut world = self.world(sim, &sp, settings)?;
+        let (mut world, engine) = self.world(sim, &sp, settings)?;
         let clock = Clock {
             vars,
             variables,
@@ -163,6 +201,8 @@ impl Loader<'_> {
         // Bodies first, each object marked with its body's index, so that a collider can tell
         // it does not ride on one.
         let mut plans: Vec<(usize, (DVec3, DQuat))> = Vec::new();
+        // What each body collides by under rapier (unused by our own engine).
+        let mut contact_shapes: Vec<Option<ContactShape>> = Vec::new();
         for (i, o) in file.objects.iter().enumerate() {
             let p = root.key("objects").index(i);
             if let Some(b) = &o.body {
@@ -176,18 +216,22 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                let (body, origin_in_body) = self.body(b, o, &objects[i], shapes, clock, &p)?;
+                let (body, contact, origin_in_body) =
+                    self.body(b, o, &objects[i], shapes, clock, engine, &p)?;
                 objects[i].body = Some(plans.len());
                 plans.push((i, origin_in_body));
                 world.bodies.push(body);
+                contact_shapes.push(contact);
             }
         }
+        let mut collider_objects: Vec<usize> = Vec::new();
         for (i, o) in file.objects.iter().enumerate() {
             if o.collider == Some(true) {
                 let p = root.key("objects").index(i);
                 world
                     .colliders
                     .push(self.collider(i, o, objects, shapes, &p)?);
+                collider_objects.push(i);
             }
         }
         let baked_particles = self.particles(
@@ -197,9 +241,14 @@ impl Loader<'_> {
             (world.step, world.gravity, &world.colliders),
         )?;
         let t_end = settings.frames.last as f64 / settings.fps;
-        let tracks = world
-            .bake(t_end)
-            .map_err(|e| self.sim_error(e, &plans, &sp))?;
+        let tracks = match engine {
+            Engine::Inbetween => world
+                .bake(t_end)
+                .map_err(|e| self.sim_error(e, &plans, &sp))?,
+            #[cfg(feature = "rapier")]
+            Engine::Rapier => crate::sim::rapier::bake(&world, &contact_shapes, t_end)
+                .map_err(|e| self.rapier_error(e, &plans, &collider_objects, &sp))?,
+        };
         let mut out = Vec::with_capacity(tracks.len());
         for (track, &(i, origin_in_body)) in tracks.into_iter().zip(&plans) {
             let finite = track
@@ -226,7 +275,12 @@ impl Loader<'_> {
     }
 
     /// `[simulation]`: the step (at most a frame), the gravity and the engine.
-    fn world(&self, s: &SimulationFile, p: &FieldPath, settings: &SceneSettings) -> Result<World> {
+    fn world(
+        &self,
+        s: &SimulationFile,
+        p: &FieldPath,
+        settings: &SceneSettings,
+    ) -> Result<(World, Engine)> {
         let step = s.step.unwrap_or(DEFAULT_STEP);
         let frame = 1.0 / settings.fps;
         if !(step > 0.0 && step.is_finite()) {
@@ -249,25 +303,28 @@ impl Loader<'_> {
         if !gravity.is_finite() {
             return Err(self.error(&p.key("gravity"), "the gravity must be finite"));
         }
-        if let Some(engine) = &s.engine
-            && !ENGINES.contains(&engine.as_str())
-        {
-            let mut msg = if engine == "rapier" {
-                "engine \"rapier\" (contacts between bodies) is not in this build yet".to_owned()
-            } else {
-                let mut m = format!("unknown engine \"{engine}\"");
-                if let Some(d) = did_you_mean(engine, ENGINES) {
-                    m.push_str(&format!("; did you mean \"{d}\"?"));
+        let engine = match s.engine.as_deref() {
+            None => Engine::Inbetween,
+            Some(name) if name == ENGINES[0] => Engine::Inbetween,
+            #[cfg(feature = "rapier")]
+            Some(name) if name == ENGINES[1] => Engine::Rapier,
+            #[cfg(not(feature = "rapier"))]
+            Some(name) if name == ENGINES[1] => {
+                return Err(self.error(&p.key("engine"), NO_RAPIER));
+            }
+            Some(name) => {
+                let mut msg = format!("unknown engine \"{name}\"");
+                if let Some(d) = did_you_mean(name, ENGINES) {
+                    msg.push_str(&format!("; did you mean \"{d}\"?"));
                 }
-                m
-            };
-            msg.push_str(&format!(" (expected \"{}\")", ENGINES.join("\", \"")));
-            return Err(self.error(&p.key("engine"), msg));
-        }
+                msg.push_str(&format!(" (expected \"{}\")", ENGINES.join("\", \"")));
+                return Err(self.error(&p.key("engine"), msg));
+            }
+        };
         let mut world = World::new();
         world.step = step;
         world.gravity = gravity;
-        Ok(world)
+        Ok((world, engine))
     }
 
     /// The object's world transform if it, and every parent, is placed by constants.
@@ -382,7 +439,10 @@ impl Loader<'_> {
         collider.map_err(|e| here(e.to_string()))
     }
 
-    /// `[objects.body]`: the simulation's body, and the object's origin in the body's frame.
+    /// `[objects.body]`: the simulation's body, what it collides by under rapier (`None` under
+    /// our engine, and for a body rapier gives no collider), and the object's origin in the
+    /// body's frame. Keys the `engine` does not honour are errors.
+    #[allow(clippy::too_many_arguments)]
     fn body(
         &self,
         b: &BodyFile,
@@ -390,8 +450,9 @@ impl Loader<'_> {
         spec: &ObjectSpec,
         shapes: &[Shape],
         clock: Clock,
+        engine: Engine,
         p: &FieldPath,
-    ) -> Result<(Body, (DVec3, DQuat))> {
+    ) -> Result<(Body, Option<ContactShape>, (DVec3, DQuat))> {
         let bp = p.key("body");
         let name = &o.name;
         let err =
@@ -554,6 +615,16 @@ impl Loader<'_> {
                 }
             },
         };
+        if engine.is_rapier() && b.integrator.is_some() {
+            return Err(err(
+                &bp.key("integrator"),
+                format!(
+                    "`integrator` is not honoured by engine \"{}\" (rapier integrates every body \
+                     its own way); remove it, or use engine \"inbetween\"",
+                    engine.name()
+                ),
+            ));
+        }
         let integrator = match &b.integrator {
             None => Integrator::default(),
             Some(n) => n.parse::<Integrator>().map_err(|e| {
@@ -572,10 +643,50 @@ impl Loader<'_> {
                 Err(err(&bp.key(key), format!("`{key}` must be finite")))
             }
         };
-        let collides = matches!(
-            o.shape,
-            Some(ShapeFile::Sphere { .. } | ShapeFile::Box { .. })
-        );
+        // What the body collides by under rapier: its shape in the body frame (the origin at
+        // the centre of mass, the axes `axes` in object space).
+        let contact = match (solid, &mesh) {
+            _ if !engine.is_rapier() => None,
+            (Some(Solid::Sphere { radius }), _) => Some(ContactShape::Ball { radius }),
+            (Some(Solid::Box { half_extents }), _) => Some(ContactShape::Cuboid { half_extents }),
+            (
+                Some(Solid::Cylinder {
+                    radius,
+                    half_height,
+                }),
+                _,
+            ) => Some(ContactShape::Cylinder {
+                radius,
+                half_height,
+                centre: -com,
+            }),
+            (Some(Solid::Cone { radius, height }), _) => Some(ContactShape::Cone {
+                radius,
+                half_height: height / 2.0,
+                centre: DVec3::new(0.0, height / 2.0, 0.0) - com,
+            }),
+            (None, Some((vertices, _))) => Some(ContactShape::ConvexHull {
+                points: vertices
+                    .iter()
+                    .map(|&v| axes.inverse() * (v - com))
+                    .collect(),
+            }),
+            // rapier has no torus; an empty has no shape.
+            _ => None,
+        };
+        let collides = if engine.is_rapier() {
+            contact.is_some()
+        } else {
+            matches!(
+                o.shape,
+                Some(ShapeFile::Sphere { .. } | ShapeFile::Box { .. })
+            )
+        };
+        let colliding = if engine.is_rapier() {
+            "under engine \"rapier\", sphere, box, cylinder, cone and mesh bodies collide"
+        } else {
+            "only sphere and box bodies collide"
+        };
         for (key, given) in [
             ("restitution", b.restitution.is_some()),
             ("friction", b.friction.is_some()),
@@ -584,7 +695,7 @@ impl Loader<'_> {
                 return Err(err(
                     &bp.key(key),
                     format!(
-                        "only sphere and box bodies collide, so `{key}` would have no effect on this {}",
+                        "{colliding}, so `{key}` would have no effect on this {}",
                         o.shape.as_ref().map_or("empty", |s| s.kind())
                     ),
                 ));
@@ -621,7 +732,7 @@ impl Loader<'_> {
         body.torque = self.time_fn(&b.torque, clock, &bp.key("torque"), "torque", name)?;
         // The object's origin and axes in the body frame.
         let object_from_body = axes;
-        Ok((body, (-(axes.inverse() * com), object_from_body)))
+        Ok((body, contact, (-(axes.inverse() * com), object_from_body)))
     }
 
     /// An animated force or torque as a function of time for the simulation: the value and
@@ -657,6 +768,30 @@ impl Loader<'_> {
                 .sample(t, frame, &values[..variables.len()])
                 .unwrap_or(DVec3::NAN)
         })))
+    }
+
+    /// A rapier bake's error at the key it is about.
+    #[cfg(feature = "rapier")]
+    fn rapier_error(
+        &self,
+        e: RapierError,
+        plans: &[(usize, (DVec3, DQuat))],
+        colliders: &[usize],
+        sp: &FieldPath,
+    ) -> SceneError {
+        let objects = FieldPath::root().key("objects");
+        match e {
+            RapierError::Sim(e) => self.sim_error(e, plans, sp),
+            RapierError::Shape { index, .. } => match plans.get(index) {
+                Some(&(i, _)) => self.error(&objects.index(i).key("shape"), e.to_string()),
+                None => self.error(sp, e.to_string()),
+            },
+            RapierError::Mesh { index, .. } => match colliders.get(index) {
+                Some(&i) => self.error(&objects.index(i).key("collider"), e.to_string()),
+                None => self.error(sp, e.to_string()),
+            },
+            RapierError::ShapeCount { .. } => self.error(sp, e.to_string()),
+        }
     }
 
     /// A simulation error at the key it is about.
