@@ -15,8 +15,40 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn manifest() -> Manifest {
-    Manifest::load(&root().join("golden/manifest.toml")).unwrap_or_else(|e| panic!("{e}"))
+mod common;
+
+/// The shipped manifest; in a build that cannot load some of its scenes (`engine = "rapier"`
+/// without the cargo feature), a copy without their tests (its scenes by absolute path, their
+/// goldens copied beside it) in `scratch`.
+fn manifest(scratch: &Path) -> Manifest {
+    let path = root().join("golden/manifest.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut table: toml::Table = toml::from_str(&text).unwrap();
+    let tests = table["test"].as_array().unwrap().clone();
+    let scene_of = |t: &toml::Value| root().join("golden").join(t["scene"].as_str().unwrap());
+    let needs = |t: &toml::Value| {
+        common::needs_a_missing_engine(&std::fs::read_to_string(scene_of(t)).unwrap())
+    };
+    if !tests.iter().any(needs) {
+        return Manifest::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    }
+    let mut kept = Vec::new();
+    for mut t in tests.into_iter().filter(|t| !needs(t)) {
+        let name = t["name"].as_str().unwrap().to_owned();
+        let scene = scene_of(&t).canonicalize().unwrap();
+        t["scene"] = toml::Value::String(scene.to_str().unwrap().to_owned());
+        let goldens = scratch.join("golden").join(&name);
+        std::fs::create_dir_all(&goldens).unwrap();
+        for e in std::fs::read_dir(root().join("golden").join(&name)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), goldens.join(e.file_name())).unwrap();
+        }
+        kept.push(t);
+    }
+    table.insert("test".into(), toml::Value::Array(kept));
+    let copy = scratch.join("golden/manifest.toml");
+    std::fs::write(&copy, toml::to_string(&table).unwrap()).unwrap();
+    Manifest::load(&copy).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// A fresh folder under the temporary folder.
@@ -29,7 +61,8 @@ fn scratch(name: &str) -> PathBuf {
 
 #[test]
 fn every_shipped_scene_has_golden_frames_at_its_start_and_middle() {
-    let m = manifest();
+    let copy = scratch("manifest");
+    let m = manifest(&copy);
     let scenes: Vec<PathBuf> = std::fs::read_dir(root().join("scenes"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -37,6 +70,9 @@ fn every_shipped_scene_has_golden_frames_at_its_start_and_middle() {
         .collect();
     assert!(!scenes.is_empty());
     for scene_path in scenes {
+        if common::needs_a_missing_engine(&std::fs::read_to_string(&scene_path).unwrap()) {
+            continue;
+        }
         let canon = scene_path.canonicalize().unwrap();
         let test = m
             .tests
@@ -71,12 +107,13 @@ fn every_shipped_scene_has_golden_frames_at_its_start_and_middle() {
         }
         assert!(test.width <= 320 && test.height <= 180);
     }
+    std::fs::remove_dir_all(&copy).unwrap();
 }
 
 #[test]
 fn the_golden_check_passes() {
-    let m = manifest();
     let work = scratch("check");
+    let m = manifest(&work);
     let result = check(&m, &[], &work, &mut |_, _| {}).unwrap();
     let files = write_report(&result, &work).unwrap();
     let failing: Vec<String> = result

@@ -65,6 +65,8 @@ mod rapier {
     use inbetween::sim::track::BodyTrack;
     use inbetween::sim::world::{Body, World};
 
+    use super::common::{TempDir, go, s};
+
     fn scene(text: &str) -> Scene {
         load(text).unwrap_or_else(|e| panic!("{e}\n{text}"))
     }
@@ -264,6 +266,58 @@ mod rapier {
         let one = run(1);
         assert!(one == run(1), "two runs differ");
         assert!(one == run(2), "1 and 2 threads differ");
+        // Through the scene loader: the shipped pile, loaded twice and on 1 and 2 threads.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/box_pile.toml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let poses = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let scene = pool.install(|| scene(&text));
+            let mut out = Vec::new();
+            for frame in [0, 30, 60, 119] {
+                for p in scene.poses(frame).unwrap() {
+                    out.extend(p.world_from_object.to_cols_array().map(f64::to_bits));
+                }
+            }
+            out
+        };
+        let a = poses(1);
+        assert!(a == poses(1), "two loads differ");
+        assert!(a == poses(2), "1 and 2 threads differ");
+    }
+
+    #[test]
+    fn a_rapier_frame_renders_the_same_alone_in_a_sequence_and_on_any_thread_count() {
+        let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/box_pile.toml");
+        let dir = TempDir::new("rapier-purity");
+        let render = |name: &str, more: &[&str]| {
+            let out = format!("{}/", s(&dir.join(name)));
+            let mut args = vec![
+                scene,
+                "--resolution",
+                "96x54",
+                "--samples",
+                "1",
+                "--out",
+                &out,
+            ];
+            args.extend_from_slice(more);
+            let (code, _, err) = go("render", &args);
+            assert_eq!(code, 0, "{err}");
+            std::fs::read(dir.join(name).join("frame_0030.png")).unwrap()
+        };
+        let alone = render("alone", &["--frames", "30", "--threads", "1"]);
+        for (name, more) in [
+            ("sequence", &["--frames", "28-31", "--threads", "2"][..]),
+            ("one-thread", &["--frames", "28-31", "--threads", "1"][..]),
+        ] {
+            assert!(
+                alone == render(name, more),
+                "{name}: frame 30 differs from the frame alone"
+            );
+        }
     }
 
     #[test]

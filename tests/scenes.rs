@@ -8,6 +8,8 @@ use inbetween::render::frame::RenderSettings;
 use inbetween::render::renderer::render;
 use inbetween::scene::Scene;
 
+mod common;
+
 fn shipped_scenes() -> Vec<PathBuf> {
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes"));
     let mut scenes: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -24,6 +26,13 @@ fn every_shipped_scene_loads_evaluates_and_renders() {
     let scenes = shipped_scenes();
     assert!(scenes.len() >= 3, "{scenes:?}");
     for path in scenes {
+        if common::needs_a_missing_engine(&std::fs::read_to_string(&path).unwrap()) {
+            let Err(e) = Scene::load(&path) else {
+                panic!("{} loaded in a build without its engine", path.display());
+            };
+            assert!(e.to_string().contains(common::NO_RAPIER), "{e}");
+            continue;
+        }
         let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let s = scene.settings().clone();
         for f in s.frames.first..=s.frames.last {

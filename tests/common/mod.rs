@@ -174,3 +174,19 @@ pub fn toml_blocks(markdown: &str, section: Option<&str>) -> Vec<String> {
     assert!(block.is_none(), "an unterminated ```toml block");
     blocks
 }
+
+/// Whether this build lacks an engine the scene `text` asks for (`[simulation] engine =
+/// "rapier"` without the cargo feature `rapier`): such a shipped scene cannot load here, and
+/// the tests over every shipped scene check its error instead.
+pub fn needs_a_missing_engine(text: &str) -> bool {
+    let engine = toml::from_str::<toml::Table>(text).ok().and_then(|t| {
+        t.get("simulation")?
+            .get("engine")?
+            .as_str()
+            .map(str::to_owned)
+    });
+    cfg!(not(feature = "rapier")) && engine.as_deref() == Some("rapier")
+}
+
+/// The error a build without the cargo feature `rapier` gives for `engine = "rapier"`.
+pub const NO_RAPIER: &str = "this build has no rapier engine (cargo feature `rapier`";
