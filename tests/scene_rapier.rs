@@ -365,6 +365,60 @@ mod rapier {
         assert!(e.contains("only sphere and box bodies collide"), "{e}");
     }
 
+    /// A 2 x 1 x 1 brick as OBJ text, a corner at the origin, faces wound outwards.
+    fn brick_obj() -> String {
+        let mut obj = String::new();
+        for z in [0.0, 1.0] {
+            for y in [0.0, 1.0] {
+                for x in [0.0, 2.0] {
+                    obj.push_str(&format!("v {x} {y} {z}\n"));
+                }
+            }
+        }
+        for f in [
+            [1, 3, 4, 2],
+            [5, 6, 8, 7],
+            [1, 2, 6, 5],
+            [3, 7, 8, 4],
+            [1, 5, 7, 3],
+            [2, 4, 8, 6],
+        ] {
+            obj.push_str(&format!(
+                "f {} {} {}\nf {} {} {}\n",
+                f[0], f[1], f[2], f[0], f[2], f[3]
+            ));
+        }
+        obj
+    }
+
+    #[test]
+    fn a_mesh_body_rests_by_its_hull_on_a_mesh_floor() {
+        // The brick (a mesh body: its hull in its principal frame, centred at (1, 0.5, 0.5))
+        // dropped flat onto a floor that is itself a mesh (a static triangle mesh of the same
+        // brick, scaled flat and wide): its corner, the object's origin, comes to rest on it.
+        let dir = TempDir::new("rapier-mesh");
+        std::fs::write(dir.join("brick.obj"), brick_obj()).unwrap();
+        let text = format!(
+            "{CAMERA}[render]\nframes = [0, 72]\n[simulation]\nengine = \"rapier\"\n\
+             [[objects]]\nname = \"floor\"\nshape = {{ mesh = {{ path = \"brick.obj\" }} }}\n\
+             translate = [-4, -0.1, -4]\nscale = [4, 0.1, 8]\ncollider = true\n\
+             [[objects]]\nname = \"brick\"\nshape = {{ mesh = {{ path = \"brick.obj\" }} }}\n\
+             translate = [0, 0.4, 0]\nbody = {{ density = 300, restitution = 0 }}\n"
+        );
+        let scene =
+            Scene::from_text(&text, &dir.join("sim.toml")).unwrap_or_else(|e| panic!("{e}"));
+        for frame in [60, 72] {
+            let (p, q) = pose(&scene, frame, "brick");
+            assert!(
+                (-1e-4..=ALLOWED_LINEAR_ERROR + 1e-4).contains(&-p.y),
+                "frame {frame}: the brick's corner at {p}"
+            );
+            assert!((q * DVec3::Y).y > 1.0 - 1e-6, "frame {frame}: turned {q}");
+            // Its landing on the triangles shifts it a little (8 mm here), not across the floor.
+            assert!(p.with_y(0.0).length() < 0.02, "frame {frame}: slid to {p}");
+        }
+    }
+
     #[test]
     fn a_cone_and_a_cylinder_rest_on_the_floor_on_their_bases() {
         // The cone's base is its object origin; the cylinder's is half its height below it.
