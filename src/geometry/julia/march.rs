@@ -90,11 +90,14 @@ pub(super) enum Next {
     Done(Option<(f32, Vec3A)>),
 }
 
-/// The regula falsi point of `[a, b]`, or the midpoint when rounding puts it outside.
+/// The regula falsi point of `[a, b]`, or the midpoint when rounding puts it outside; `None`
+/// when no f32 lies strictly between `a` and `b` (far along a long chord, where ε is below a few
+/// ulps of `s`), so that the refinement ends instead of evaluating the same point again.
 #[inline(always)]
-fn falsi(a: f32, fa: f32, b: f32, fb: f32) -> f32 {
+fn falsi(a: f32, fa: f32, b: f32, fb: f32) -> Option<f32> {
     let m = (a * fb - b * fa) / (fb - fa);
-    if m > a && m < b { m } else { 0.5 * (a + b) }
+    let m = if m > a && m < b { m } else { 0.5 * (a + b) };
+    (m > a && m < b).then_some(m)
 }
 
 impl March {
@@ -216,7 +219,10 @@ impl March {
         if b - a <= REFINE_TOLERANCE * julia.epsilon(self.d0 + b) || self.steps >= MAX_STEPS {
             return Next::Done(self.hit(b));
         }
-        self.probe = falsi(a, fa, b, fb);
+        let Some(m) = falsi(a, fa, b, fb) else {
+            return Next::Done(self.hit(b));
+        };
+        self.probe = m;
         self.phase = Phase::Refine { a, fa, b, fb, side };
         Next::Evaluate
     }
@@ -303,5 +309,25 @@ impl March {
                 self.refine(julia, a, fa, b, fb, side)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::falsi;
+
+    #[test]
+    fn falsi_stays_strictly_inside_its_bracket_or_says_there_is_no_room() {
+        // The secant root of f(s) = 1 - s on [0, 4].
+        assert_eq!(falsi(0.0, 1.0, 4.0, -3.0), Some(1.0));
+        // Rounding outside the bracket falls back to the midpoint.
+        assert_eq!(falsi(1.0, 1e-30, 2.0, -1.0), Some(1.5));
+        // Adjacent floats (a long chord, ε below an ulp): no point strictly between them.
+        let a = 64.0f32;
+        let b = f32::from_bits(a.to_bits() + 1);
+        assert_eq!(falsi(a, 1e-3, b, -1e-3), None);
+        // Two ulps apart: the one float between them.
+        let c = f32::from_bits(a.to_bits() + 2);
+        assert_eq!(falsi(a, 1e-3, c, -1e-3), Some(b));
     }
 }
