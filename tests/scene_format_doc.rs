@@ -117,6 +117,9 @@ fn scene_probes() -> Vec<(&'static str, String)> {
         ("shape.spheres", shape("spheres")),
         ("shape.particles", shape("particles")),
         ("[objects.emitter]", object("emitter = { zzz_unknown = 1 }")),
+        ("shape.cloth", shape("cloth")),
+        ("shape.rope", shape("rope")),
+        ("[objects.cloth]", object("cloth = { zzz_unknown = 1 }")),
         ("emitter shape", object("emitter = { shape = { zzz_unknown = 1 } }")),
         (
             "emitter shape.disc",
@@ -232,6 +235,10 @@ fn accepted() -> BTreeMap<String, BTreeSet<String>> {
     add("extrapolate", names(&Extrapolation::NAMES));
     add("anchor", names(&Anchor::NAMES));
     add("integrator", names(&Integrator::NAMES));
+    add(
+        "cloth integrator",
+        names(&inbetween::sim::cloth::ClothIntegrator::NAMES),
+    );
     add(
         "functions",
         names(&[expr::UNARY_FUNCTIONS, expr::BINARY_FUNCTIONS].concat()),
@@ -364,6 +371,14 @@ fn constants() -> BTreeMap<&'static str, Vec<f64>> {
         (
             "MAX_PARTICLES",
             vec![inbetween::sim::particles::MAX_PARTICLES as f64],
+        ),
+        (
+            "MAX_CLOTH_PARTICLES",
+            vec![inbetween::sim::cloth::MAX_CLOTH_PARTICLES as f64],
+        ),
+        (
+            "MAX_CLOTH_SAMPLES",
+            vec![inbetween::sim::cloth::MAX_CLOTH_SAMPLES as f64],
         ),
         (
             "MAX_PARTICLE_SAMPLES",

@@ -374,6 +374,8 @@ fn scene_contexts() -> Vec<(&'static str, Vec<String>)> {
             "mesh" => "/definitions/shape/properties/mesh",
             "spheres" => "/definitions/shape/properties/spheres",
             "particles" => "/definitions/shape/properties/particles",
+            "cloth" => "/definitions/shape/properties/cloth",
+            "rope" => "/definitions/shape/properties/rope",
             _ => "/definitions/shape/properties/julia",
         }
     };
@@ -432,6 +434,16 @@ fn scene_contexts() -> Vec<(&'static str, Vec<String>)> {
         ),
         ("shape.spheres", vec![shape("spheres")]),
         ("shape.particles", vec![shape("particles")]),
+        ("shape.cloth", vec![shape("cloth")]),
+        ("shape.rope", vec![shape("rope")]),
+        (
+            "[objects.cloth]",
+            vec!["/definitions/object/properties/cloth"],
+        ),
+        (
+            "cloth integrator",
+            vec!["/definitions/object/properties/cloth/properties/integrator"],
+        ),
         (
             "[objects.emitter]",
             vec!["/definitions/object/properties/emitter"],

@@ -25,6 +25,9 @@ pub fn check(plan: &CheckPlan, out: &mut dyn Write) -> Result<(), CliError> {
     evaluate_all(&scene, &s.frames.all(), &scene.render_settings(0))?;
     let (t0, t1) = (scene.time_of(s.frames.first), scene.time_of(s.frames.last));
     writeln!(out, "{}: ok", plan.scene.display())?;
+    for note in scene.notes() {
+        writeln!(out, "  note       {note}")?;
+    }
     writeln!(
         out,
         "  frames     {}-{} ({} frames at {} fps, t = {} s to {} s)",

@@ -5,7 +5,8 @@
 //! "quat_wxyz": [w, x, y, z] or null, "matrix": [[..], [..], [..]]}` (rows of the upper 3x3 of
 //! `world_from_object`). CSV: `frame,t,object,px,py,pz,qw,qx,qy,qz,m00,...,m22`, the quaternion
 //! fields empty where JSON has null. Numbers are f64 with full precision (shortest text that
-//! reads back to the same double).
+//! reads back to the same double). With `--vertices`, the rows of deformable objects (cloth,
+//! rope) add `"vertices": [[x, y, z], ...]`, their particles in world space.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -37,10 +38,19 @@ pub struct SamplePlan {
     pub objects: Vec<String>,
     #[arg(long, value_enum, default_value_t = SampleFormat::Json)]
     pub format: SampleFormat,
+    /// Add `"vertices": [[x, y, z], ...]` (world space) to the rows of deformable objects
+    /// (cloth, rope); JSON only.
+    #[arg(long)]
+    pub vertices: bool,
 }
 
 /// Samples the plan's frames and writes them to `out`.
 pub fn sample(plan: &SamplePlan, out: &mut dyn Write) -> Result<(), CliError> {
+    if plan.vertices && plan.format != SampleFormat::Json {
+        return Err(CliError::Usage(
+            "--vertices: only with --format json (a row's vertices are a list)".into(),
+        ));
+    }
     let scene = Scene::load(&plan.scene)?;
     let range = scene.settings().frames;
     let frames = match &plan.frames {
@@ -65,8 +75,21 @@ pub fn sample(plan: &SamplePlan, out: &mut dyn Write) -> Result<(), CliError> {
             let mut rows = Vec::new();
             for &frame in &frames {
                 let t = scene.time_of(frame);
-                for p in scene.poses(frame)?.iter().filter(|p| keep(p)) {
-                    rows.push(json_row(frame, t, p));
+                let vertices = if plan.vertices {
+                    scene.vertices(frame)
+                } else {
+                    Vec::new()
+                };
+                for (i, p) in scene.poses(frame)?.iter().enumerate() {
+                    if !keep(p) {
+                        continue;
+                    }
+                    let mut row = json_row(frame, t, p);
+                    if let Some((_, v)) = vertices.iter().find(|(k, _)| *k == i) {
+                        let list: Vec<[f64; 3]> = v.iter().map(|p| p.to_array()).collect();
+                        row["vertices"] = json!(list);
+                    }
+                    rows.push(row);
                 }
             }
             serde_json::to_writer_pretty(&mut *out, &rows).map_err(std::io::Error::other)?;

@@ -11,6 +11,7 @@
 //! either side is used, and where it does not move at all, the identity.
 
 mod caption;
+mod deform;
 
 use std::borrow::Cow;
 
@@ -89,6 +90,8 @@ impl Scene {
             let affine = match o.particles {
                 Some(k) if self.particles[k].live(frame).is_empty() => continue,
                 Some(_) => glam::Affine3A::IDENTITY,
+                // Cloth particles live in world space too.
+                None if o.cloth.is_some() => glam::Affine3A::IDENTITY,
                 None => placed[i].world.as_affine3a(),
             };
             let inst = Instance::new(shape, o.material, affine).map_err(|e| {
@@ -203,11 +206,12 @@ impl Scene {
         frame: u64,
         pixel_angle: f32,
     ) -> Result<Cow<'_, [Shape]>, SceneError> {
-        if self.julia.is_empty() && self.particles.is_empty() {
+        if self.julia.is_empty() && self.particles.is_empty() && self.cloths.is_empty() {
             return Ok(Cow::Borrowed(&self.shapes));
         }
         let now = self.instant_at(frame)?;
         let mut shapes = self.shapes.clone();
+        self.deformed_shapes(frame, &now, &mut shapes)?;
         for ps in &self.particles {
             let live = ps.live(frame);
             if live.is_empty() {

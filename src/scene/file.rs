@@ -363,6 +363,42 @@ pub struct ObjectFile {
     pub collider: Option<bool>,
     /// How a `particles` shape's particles are born (needs that shape and a `[simulation]`).
     pub emitter: Option<EmitterFile>,
+    /// The material and integrator of a `cloth` or `rope` shape (needs that shape and a
+    /// `[simulation]`; every key optional).
+    pub cloth: Option<ClothFile>,
+}
+
+/// `[objects.cloth]`: the mass-spring model of a `cloth` or `rope` shape and how it is stepped
+/// (ARCHITECTURE.md: Simulation).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClothFile {
+    /// kg/m², a cloth's (default 0.2).
+    pub mass_per_area: Option<f64>,
+    /// kg/m, a rope's (default 0.1).
+    pub mass_per_length: Option<f64>,
+    /// Stretch springs: N/m per spring for a cloth, the axial stiffness EA (N) for a rope.
+    pub stretch: Option<f64>,
+    /// Shear springs (cloth only), N/m.
+    pub shear: Option<f64>,
+    /// Bend springs: N/m for a cloth, N for a rope (0: none).
+    pub bend: Option<f64>,
+    /// Rayleigh damping of every spring, s (a spring `k` damps with `damping * k`).
+    pub damping: Option<f64>,
+    /// Air damping `-air_damping * m * v`, 1/s.
+    pub air_damping: Option<f64>,
+    /// `"implicit-euler"` (default) or `"symplectic-euler"`.
+    pub integrator: Option<String>,
+    /// Substeps per simulation step (default: 1, or symplectic Euler's stability limit's).
+    pub substeps: Option<u32>,
+    /// The distance kept from colliders, m (default 0.01).
+    pub thickness: Option<f64>,
+    /// Coulomb coefficient against colliders (default 0.3).
+    pub friction: Option<f64>,
+    /// The wind velocity, m/s: `[x, y, z]` or a formula of `x`, `y`, `z` (world) and `t`.
+    pub wind: Option<toml::Value>,
+    /// The wind's drag coefficient, N s/m³ (default 1).
+    pub wind_drag: Option<f64>,
 }
 
 /// `[objects.emitter]`: where, when and how fast a particle system's particles are born, and
@@ -451,6 +487,28 @@ pub enum ShapeFile {
         radius: f64,
         seed: Option<u64>,
     },
+    /// A mass-spring sheet in the object's xy-plane, facing +z, simulated at load.
+    Cloth {
+        /// `[w, h]`, m.
+        size: [f64; 2],
+        /// `[nx, ny]` particles, at least 2 each.
+        resolution: [u32; 2],
+        /// Corner or edge names, or `[i, j]` grid indices.
+        pinned: Option<Vec<toml::Value>>,
+    },
+    /// A mass-spring chain from the object's origin along +x, simulated at load.
+    Rope {
+        /// Rest length, m.
+        length: f64,
+        segments: u32,
+        /// The distance between its ends at t = 0, m (default `length`): a slack rope starts
+        /// as a V.
+        span: Option<f64>,
+        /// The drawn tube's radius, m (default 0.01).
+        radius: Option<f64>,
+        /// `"start"`, `"end"` or particle indices.
+        pinned: Option<Vec<toml::Value>>,
+    },
 }
 
 /// `shape = { julia = { c_wxyz = [...], iterations = 10, threshold = 1e-3, slice = {...} } }`.
@@ -493,6 +551,8 @@ impl ShapeFile {
             ShapeFile::Julia(_) => "julia",
             ShapeFile::Spheres { .. } => "spheres",
             ShapeFile::Particles { .. } => "particles",
+            ShapeFile::Cloth { .. } => "cloth",
+            ShapeFile::Rope { .. } => "rope",
         }
     }
 }

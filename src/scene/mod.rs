@@ -143,6 +143,11 @@ pub struct Scene {
     /// The baked particle systems (`ObjectSpec::particles` indexes them): their sphere sets
     /// are rebuilt per frame.
     pub(crate) particles: Vec<ParticleSpec>,
+    /// The baked cloths and ropes (`ObjectSpec::cloth` indexes them): their meshes are
+    /// refit per frame.
+    pub(crate) cloths: Vec<ClothSpec>,
+    /// What the loader reports about the scene (a symplectic cloth's substeps, say).
+    pub(crate) notes: Vec<String>,
 }
 
 /// One object's place at one frame, in f64 (what `inbetween sample` prints).
@@ -201,6 +206,22 @@ impl Scene {
             .map(|m| m.name.as_str())
     }
 
+    /// What the loader reports about the scene, one line each (a symplectic cloth's
+    /// substeps and stability limit): `check` and `render` print them.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// The world-space vertices of every deformable object (cloth: its particles; rope: its
+    /// particles along the chain) at frame `frame`, by object index in file order.
+    pub fn vertices(&self, frame: u64) -> Vec<(usize, &[glam::DVec3])> {
+        self.objects
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| o.cloth.map(|k| (i, self.cloths[k].positions(frame))))
+            .collect()
+    }
+
     /// The time of frame `frame`, `frame / fps` seconds.
     pub fn time_of(&self, frame: u64) -> f64 {
         crate::output::sequence::frame_time(frame, self.settings.fps)
@@ -252,6 +273,38 @@ pub(crate) struct ObjectSpec {
     pub body: Option<usize>,
     /// A particle system: an index into `Scene::particles` (drawn in world space).
     pub particles: Option<usize>,
+    /// A cloth or rope: an index into `Scene::cloths` (drawn in world space).
+    pub cloth: Option<usize>,
+}
+
+/// A baked cloth or rope: the shape slot its per-frame mesh fills, the mesh's topology, and
+/// the particles' world positions at every frame from `first_frame` to the scene's last.
+#[derive(Debug, Clone)]
+pub(crate) struct ClothSpec {
+    pub shape: usize,
+    pub first_frame: u64,
+    pub bake: std::sync::Arc<crate::sim::cloth::bake::ClothBake>,
+    pub mesh: std::sync::Arc<crate::geometry::mesh::deform::Deformable>,
+    /// A rope's tube radius (its mesh is a tube round the particles); `None` for a sheet.
+    pub tube: Option<f32>,
+}
+
+impl ClothSpec {
+    /// The particles' world positions at frame `frame` (held before the first and after the
+    /// last frame of the range).
+    pub fn positions(&self, frame: u64) -> &[glam::DVec3] {
+        self.bake
+            .sample(frame.saturating_sub(self.first_frame) as usize)
+    }
+
+    /// The mesh vertices at frame `frame`, f32 (the sheet's particles, or the rope's tube).
+    pub fn mesh_vertices(&self, frame: u64) -> Vec<glam::Vec3> {
+        let p = self.positions(frame);
+        match self.tube {
+            None => p.iter().map(|v| v.as_vec3()).collect(),
+            Some(r) => crate::geometry::mesh::tube::vertices(p, r),
+        }
+    }
 }
 
 /// A baked particle system: the shape slot its per-frame sphere set fills, the particles'

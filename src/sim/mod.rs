@@ -15,6 +15,7 @@
 //! - [`rapier`]: contacts between bodies, the same world baked by rapier3d into the same
 //!   tracks (the bake with the cargo feature `rapier`).
 //! - [`particles`]: particle systems (emitters, exact flight, bounces) and their bake.
+//! - [`cloth`]: cloth and ropes (mass-spring, implicit or symplectic Euler) and their bake.
 //! - [`track`]: the baked samples and their C1 interpolation; energies and momenta.
 //!
 //! A ball dropped from 1 m onto a floor:
@@ -39,6 +40,7 @@
 //! ```
 
 pub mod bake;
+pub mod cloth;
 pub mod collide;
 pub mod contact;
 pub mod inertia;

@@ -187,12 +187,17 @@ impl RenderPlan {
 }
 
 /// Loads the plan's scene.
+/// What the loader noted about the scene (a symplectic cloth's substeps) goes to stderr.
 pub fn load_scene(source: &SceneSource) -> Result<Scene, SceneError> {
-    match source {
+    let scene = match source {
         SceneSource::File(p) => Scene::load(p),
         SceneSource::BuiltIn => Scene::from_text(DEFAULT_SCENE, Path::new(DEFAULT_SCENE_NAME)),
         SceneSource::Text { text, name } => Scene::from_text(text, name),
+    }?;
+    for note in scene.notes() {
+        eprintln!("note: {note}");
     }
+    Ok(scene)
 }
 
 /// Renders the plan's frames; reports each frame (or a progress bar) and a summary to `out`.

@@ -32,9 +32,13 @@ use obvhs::triangle::Triangle;
 
 use super::intersect::{Aabb, SurfaceHit};
 
+/// Meshes whose vertices move per frame (cloth, ropes), refit or rebuilt.
+pub mod deform;
 mod obj;
 /// The CWBVH walk, shared with the sphere sets' BLAS ([`super::spheres`]).
 pub(in crate::geometry) mod traverse;
+/// Tubes round polylines (ropes).
+pub mod tube;
 
 pub use obj::MAX_OBJ_BYTES;
 

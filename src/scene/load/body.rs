@@ -14,11 +14,13 @@ use glam::{DAffine3, DMat3, DQuat};
 
 use crate::geometry::mesh::Mesh;
 
+use super::cloth::ClothWorld;
 use super::*;
 use crate::interp::rotation_curve::Orientation;
 use crate::scene::file::{BodyFile, ENGINES, SimulationFile};
 use crate::scene::value::AnimatedScalar;
 use crate::scene::{BodySpec, ParticleSpec};
+use crate::sim::cloth::Obstacle;
 use crate::sim::collide::{Collider, CollisionShape};
 use crate::sim::inertia::{Solid, mesh_properties, mesh_volume};
 use crate::sim::rapier::ContactShape;
@@ -163,11 +165,22 @@ impl Loader<'_> {
         variables: &[AnimatedScalar],
         settings: &SceneSettings,
         shapes: &[Shape],
-    ) -> Result<(Vec<BodySpec>, Vec<ParticleSpec>)> {
+    ) -> Result<(Vec<BodySpec>, Vec<ParticleSpec>, ClothWorld)> {
         let root = FieldPath::root();
         let particles = |o: &ObjectFile| matches!(o.shape, Some(ShapeFile::Particles { .. }));
+        let cloth = |o: &ObjectFile| {
+            matches!(
+                o.shape,
+                Some(ShapeFile::Cloth { .. } | ShapeFile::Rope { .. })
+            )
+        };
         let first_use = file.objects.iter().enumerate().find(|(_, o)| {
-            o.body.is_some() || o.collider == Some(true) || particles(o) || o.emitter.is_some()
+            o.body.is_some()
+                || o.collider == Some(true)
+                || particles(o)
+                || o.emitter.is_some()
+                || cloth(o)
+                || o.cloth.is_some()
         });
         let Some(sim) = &file.simulation else {
             if let Some((i, o)) = first_use {
@@ -175,21 +188,28 @@ impl Loader<'_> {
                     "body"
                 } else if o.collider == Some(true) {
                     "collider"
-                } else if particles(o) {
+                } else if particles(o) || cloth(o) {
                     "shape"
-                } else {
+                } else if o.emitter.is_some() {
                     "emitter"
+                } else {
+                    "cloth"
+                };
+                let what = if cloth(o) {
+                    format!("is a {}", o.shape.as_ref().map_or("cloth", |s| s.kind()))
+                } else {
+                    format!("has a `{key}`")
                 };
                 return Err(self.error(
                     &root.key("objects").index(i).key(key),
                     format!(
-                        "object \"{}\" has a `{key}`, but the scene has no `[simulation]` table \
+                        "object \"{}\" {what}, but the scene has no `[simulation]` table \
                          (its step and gravity; `[simulation]` alone takes the defaults)",
                         o.name
                     ),
                 ));
             }
-            return Ok((Vec::new(), Vec::new()));
+            return Ok((Vec::new(), Vec::new(), ClothWorld::default()));
         };
         let sp = root.key("simulation");
         let (mut world, engine) = self.world(sim, &sp, settings)?;
@@ -271,7 +291,26 @@ impl Loader<'_> {
                 object_from_body: origin_in_body.1,
             });
         }
-        Ok((out, baked_particles))
+        // What cloth collides with: the static colliders, and the bodies that have a
+        // collision shape as moving obstacles.
+        let obstacles = world
+            .bodies
+            .iter()
+            .zip(&out)
+            .filter_map(|(b, spec)| {
+                b.shape.map(|shape| Obstacle {
+                    shape,
+                    track: spec.track.clone(),
+                })
+            })
+            .collect();
+        let cloth_world = ClothWorld {
+            step: world.step,
+            gravity: world.gravity,
+            colliders: world.colliders,
+            obstacles,
+        };
+        Ok((out, baked_particles, cloth_world))
     }
 
     /// `[simulation]`: the step (at most a frame), the gravity and the engine.

@@ -13,6 +13,7 @@
 mod body;
 mod camera;
 mod caption;
+mod cloth;
 mod julia;
 mod light;
 mod material;
@@ -22,6 +23,7 @@ mod shape;
 
 /// The simulation's and the Julia set's defaults, for the JSON Schema.
 pub use body::{DEFAULT_GRAVITY, DEFAULT_STEP};
+pub use cloth::ClothDefaults;
 pub use julia::{
     DEFAULT_ITERATIONS as DEFAULT_JULIA_ITERATIONS, DEFAULT_THRESHOLD as DEFAULT_JULIA_THRESHOLD,
 };
@@ -338,7 +340,7 @@ impl Loader<'_> {
             objects.push(self.object(o, shape, material, &object_names, &vars, &p)?);
         }
 
-        let (bodies, particles) =
+        let (bodies, particles, cloth_world) =
             self.simulation(file, &mut objects, &vars, &variables, &settings, &shapes)?;
 
         let camera = self.camera(&file.camera, &object_names, &vars, &root.key("camera"))?;
@@ -398,10 +400,14 @@ impl Loader<'_> {
             captions,
             bodies,
             particles,
+            cloths: Vec::new(),
+            notes: Vec::new(),
         };
-        // Julia sets and particles were placeholders until the scene could be sampled: their
-        // first frame's.
-        if !scene.julia.is_empty() || !scene.particles.is_empty() {
+        // Cloths are baked once the scene can place their pins (on animated parents).
+        self.cloths(file, &mut scene, &cloth_world)?;
+        // Julia sets, particles and cloths were placeholders until the scene could be
+        // sampled: their first frame's.
+        if !scene.julia.is_empty() || !scene.particles.is_empty() || !scene.cloths.is_empty() {
             let first = scene.settings.frames.first;
             scene.shapes = scene.shapes_with_pixel_angle(first, 0.0)?.into_owned();
         }

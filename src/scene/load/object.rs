@@ -126,6 +126,7 @@ impl Loader<'_> {
             path: p.clone(),
             body: None,
             particles: None,
+            cloth: None,
         })
     }
 }

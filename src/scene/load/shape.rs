@@ -78,6 +78,10 @@ impl Loader<'_> {
                 )
                 .map_err(|e| at("minor_radius", e))?,
             ),
+            ShapeFile::Cloth { .. } | ShapeFile::Rope { .. } => {
+                // A placeholder: the bake's meshes replace it per frame.
+                Shape::Sphere(Sphere::new(1.0).map_err(|e| at("size", e))?)
+            }
             ShapeFile::Particles { radius, .. } => {
                 // A placeholder of the right size: the bake's spheres replace it per frame.
                 Shape::Sphere(Sphere::new(finite(*radius, "radius")?).map_err(|e| at("radius", e))?)

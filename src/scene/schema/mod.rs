@@ -18,6 +18,8 @@
 //! Taplo's `x-taplo` extension documents each name of a list (`docs.enumValues`) and names the
 //! keys a completion inserts first (`initKeys`).
 
+mod cloth;
+
 use serde_json::{Map, Value, json};
 
 use super::file::{ENGINES, LIGHT_KINDS, PATTERN_KIND_PARAMS, PATTERN_SPACES, STRIPE_AXES};
@@ -615,6 +617,7 @@ fn object(b: &SchemaBuilder) -> Value {
             ("body", body(b)),
             ("collider", boolean()),
             ("emitter", emitter(b)),
+            ("cloth", cloth::table(b)),
         ],
         &["name"],
     )
@@ -861,7 +864,10 @@ fn shape(b: &SchemaBuilder) -> Value {
                     &["count", "radius"],
                 ),
             ),
-        ],
+        ]
+        .into_iter()
+        .chain(cloth::shapes(b))
+        .collect(),
     )
 }
 
