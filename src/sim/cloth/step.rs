@@ -8,12 +8,18 @@
 //! filtered conjugate gradient ([`super::pcg`]) solves for the others.
 //!
 //! **Contacts** in the implicit step are Baraff & Witkin's constraints (§5): a particle that
-//! starts the step on a collider (within its thickness and [`CONTACT_SLACK`], not moving away) has its normal
-//! velocity change prescribed (to the surface's normal velocity) and filtered out of the
-//! solve; the residual on that direction is the contact impulse `J`. A contact that pulls
-//! (`J < 0`) is released and the system solved again; the others get Coulomb friction from
-//! `J` (the tangential velocity loses up to `μ J / m`). Particles that reach a collider during
-//! a step are resolved at its end (`Stepper::collide`).
+//! starts the step on a collider (within its thickness and [`CONTACT_SLACK`]) or would reach
+//! the thickness during the step at its present velocity (a speculative contact), and is not
+//! moving away, has its normal velocity prescribed and filtered out of the solve: the
+//! surface's normal velocity, less the gap to the thickness over the step, so the particle
+//! lands on the thickness and is never pushed out faster than the surface moves. The contact
+//! impulse is what that direction needed beyond the forces, `J = A Δv − b` (minus the solve's
+//! residual). A contact that pulls (`J·n < 0`) is released and the system solved again; the
+//! others get Coulomb friction from `J·n` (the tangential velocity loses up to `μ J·n / m`).
+//! What still ends a step inside a collider is moved out at its end (`Stepper::collide`); with
+//! speculative contacts that is rare, which matters: each such move strains the springs
+//! without any velocity change, and on the drape it put in about as much energy per step as
+//! the implicit step took out, so the cloth never came to rest.
 //!
 //! **Symplectic Euler**: `v₁ = v₀ + h M⁻¹ f(x₀, v₀)`, `x₁ = x₀ + h v₁`. For a damped
 //! oscillator `ẍ = −ω² x − γ ẋ` it is stable when `h² ω² + 2 h γ < 4` (the Jury conditions of
@@ -335,12 +341,13 @@ impl<'a> Stepper<'a> {
             }
         }
         self.solve();
-        // Release the contacts that pull, then solve again.
+        // Release the contacts that pull, then solve again. The constraint's impulse is what the
+        // prescribed direction needed beyond the forces: `A Δv = b + J`, so `J = −(b − A Δv)`.
         residual(&self.matrix, &self.rhs, &self.dv, &mut self.force);
         let mut released = false;
         for i in 0..state.x.len() {
             if let Some((n, _)) = self.contacts[i]
-                && self.force[i].dot(n) < 0.0
+                && -self.force[i].dot(n) < 0.0
             {
                 self.contacts[i] = None;
                 self.filters[i] = Filter::Free;
@@ -355,8 +362,8 @@ impl<'a> Stepper<'a> {
         for i in 0..state.x.len() {
             state.v[i] += self.dv[i];
             if let Some((n, surface)) = self.contacts[i] {
-                // Coulomb friction from the contact impulse J = r·n.
-                let impulse = self.force[i].dot(n).max(0.0);
+                // Coulomb friction from the contact impulse J·n = −r·n.
+                let impulse = (-self.force[i].dot(n)).max(0.0);
                 let rel = state.v[i] - surface;
                 let tangent = rel - rel.dot(n) * n;
                 let len = tangent.length();
@@ -400,6 +407,7 @@ impl<'a> Stepper<'a> {
             self.after.push(o.collider_at(t_end));
         }
         let reach = self.cloth.thickness * (1.0 + CONTACT_SLACK);
+        let th = self.cloth.thickness;
         for i in 0..state.x.len() {
             self.contacts[i] = None;
             if self.pinned[i] {
@@ -408,7 +416,12 @@ impl<'a> Stepper<'a> {
             let (x, v) = (state.x[i], state.v[i]);
             let touching = |c: &Collider, surface: DVec3| {
                 let (d, n) = c.distance(x);
-                (d <= reach && (v - surface).dot(n) <= 0.0).then_some((n, surface))
+                let vn = (v - surface).dot(n);
+                // Touching, or reaching the thickness within the step (speculative): the
+                // normal velocity is prescribed to close the gap exactly, never to open it.
+                let gap = d - th;
+                (vn <= 0.0 && (d <= reach || gap + h * vn <= 0.0))
+                    .then_some((n, surface - n * (gap.max(0.0) / h)))
             };
             let mut found = around
                 .colliders

@@ -414,3 +414,37 @@ fn wind_pushes_a_hanging_sheet_downwind() {
     let mean_z: f64 = last.iter().map(|p| p.z).sum::<f64>() / last.len() as f64;
     assert!(mean_z > 0.05, "{mean_z}");
 }
+
+/// The drape comes to rest: with the contact impulse's sign wrong (resting contacts released)
+/// and particles moved out of the sphere at each step's end, the sheet kept 5 to 15 mJ of
+/// jitter for as long as it ran (0.5 to 0.7 m/s at 20 s).
+#[test]
+fn a_draped_sheet_comes_to_rest() {
+    let cloth = sheet(25, 1000.0);
+    let colliders = [
+        Collider::Sphere {
+            centre: DVec3::new(0.0, 0.45, 0.0),
+            radius: 0.45,
+        },
+        Collider::plane(DVec3::ZERO, DVec3::Y).unwrap(),
+    ];
+    let around = Surroundings {
+        gravity: G,
+        colliders: &colliders,
+        obstacles: &[],
+    };
+    let frames = 24 * 10;
+    let baked = bake(&cloth, around, schedule(1.0 / 24.0, 24.0, frames)).unwrap();
+    let peak = baked.kinetic_energy.iter().cloned().fold(0.0, f64::max);
+    let last = &baked.kinetic_energy[frames - 24..];
+    let slow = baked.max_speed[frames - 24..]
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
+    println!(
+        "drape at 9-10 s: fastest {slow:.2e} m/s, kinetic energy ≤ {:.2e} J (peak {peak:.3} J)",
+        last.iter().cloned().fold(0.0, f64::max)
+    );
+    assert!(slow < 1e-3, "{slow} m/s");
+    assert!(last.iter().all(|&e| e < 1e-6 * peak), "{last:?}");
+}
