@@ -101,7 +101,6 @@ mod packet;
 mod quat;
 
 pub use march::{MAX_OMEGA, REFINE_TOLERANCE, RELAX};
-use march::{March, Next};
 pub use packet::{LANES, Query};
 use quat::{Q4, SliceMap};
 
@@ -406,8 +405,9 @@ impl Julia {
             .unwrap_or(Vec3A::Y)
     }
 
-    /// `ε` at object-space distance `d` from the ray's origin.
-    #[inline(always)]
+    /// `ε` at object-space distance `d` from the ray's origin (the march computes it lane-wise,
+    /// `march.rs`; the tests' dense march here).
+    #[cfg(test)]
     fn epsilon(&self, d: f32) -> f32 {
         self.params.threshold.max(self.half_pixel * d)
     }
@@ -422,14 +422,11 @@ impl Julia {
         t_max: f32,
         cost: &mut Cost,
     ) -> Option<(f32, Vec3A)> {
-        let mut march = March::new(self, ray, t_min, t_max)?;
-        loop {
-            let de = self.estimate(march.point());
-            if let Next::Done(hit) = march.advance(self, de) {
-                cost.steps += march.steps;
-                return hit;
-            }
-        }
+        let [hit] = self.hit_points_packet(
+            &[Some((*ray, t_min, t_max))],
+            std::slice::from_mut(cost).try_into().unwrap(),
+        );
+        hit
     }
 
     /// The surface hit at `(t, p)` found by the tracer: the analytic normal (once per hit) and

@@ -1,27 +1,28 @@
-//! Packets: the distance estimate and the sphere tracer of [`Julia::hit_point`] run on
-//! [`LANES`] rays at once, each lane computing exactly what the scalar code computes.
+//! Packets: the distance estimate and the sphere tracer run on [`LANES`] rays at once;
+//! [`Julia::hit_point`] is one busy lane of the same.
 //!
 //! One estimate is ten or so quaternion squarings, each waiting on the one before: a single ray
 //! is bound by the latency of that chain (about 15 cycles a squaring), not by the arithmetic
 //! units. Eight independent rays (neighbouring pixels, or their shadow rays) fill the units
 //! instead: the iteration runs lane-wise on [`wide::f32x8`] (two SSE registers on baseline
 //! x86-64, one AVX register where the build enables AVX; the same IEEE operations either way),
-//! the control flow of the march stays scalar per lane. A lane whose orbit has escaped keeps its
-//! values (a blend under the lane mask) while the others iterate; the loop stops when every lane
-//! has escaped or the iteration limit is reached.
+//! and so does the march (`march.rs`, lane masks in place of branches). A lane whose orbit has
+//! escaped keeps its values (a blend under the lane mask) while the others iterate; the loop
+//! stops when every lane has escaped or the iteration limit is reached. A lane whose march ends
+//! takes the next ray.
 //!
-//! # Bit for bit the scalar march
+//! # The same bits in every lane, on every CPU
 //!
-//! Every lane performs the scalar code's operations in the scalar code's order, without fused
+//! Every lane performs the scalar estimate's operations in its order, without fused
 //! multiply-adds: `z² + c` as `((r r − i i) − j j) − k k + c_r` and `(2 r) i + c_i`, `|z|²` as
 //! `((r r + i i) + j j) + k k` (the squares computed once and shared by both, the same products),
 //! `|z'|² ← |z'|² (4 |z|²)`. The end of the estimate ([`Julia::finish_estimate`]) runs lane-wise
 //! in its order: the quotient and the square root (IEEE operations, the same in either form), the
 //! level of the iteration limit as a power of two built from its bits, and the logarithm of
-//! `ln.rs`, whose lanes equal its scalar form bit for bit. Each lane's march is the scalar
-//! tracer's own state machine (`march.rs`), one step per estimate. So a lane returns the scalar
-//! [`Julia::hit_point`]'s hit, `t` and point to the bit, and the same step count (tested:
-//! `tests/packet.rs`), whatever the CPU.
+//! `ln.rs`, whose lanes equal its scalar form bit for bit. So a lane's estimate is the scalar
+//! [`Julia::estimate`] to the bit, and a ray's hit, `t` and point, and its step count are the
+//! same in whichever lane and packet it is traced, alone or not (tested: `tests/packet.rs`),
+//! whatever the CPU.
 //!
 //! Nothing here allocates, locks or dispatches dynamically.
 
@@ -31,8 +32,8 @@ use wide::{f32x8, i32x8};
 use super::ln::ln8;
 
 use super::Julia;
-use super::march::{March, Next};
-use super::quat::Q4;
+use super::march::{Chord, Marches};
+use super::quat::{Q4, Q8};
 use crate::geometry::intersect::Cost;
 use crate::geometry::ray::Ray;
 
@@ -46,32 +47,26 @@ pub(super) const IDLE: Q4 = Q4::new(1e15, 0.0, 0.0, 0.0);
 /// One ray of a packet: `(ray, t_min, t_max)`, or `None` for an idle lane.
 pub type Query = Option<(Ray, f32, f32)>;
 
-/// Eight quaternions, one per lane, component by component.
-#[derive(Clone, Copy)]
-struct Q8 {
-    r: f32x8,
-    i: f32x8,
-    j: f32x8,
-    k: f32x8,
-}
-
-impl Q8 {
-    #[inline(always)]
-    fn gather(q: &[Q4; LANES]) -> Q8 {
-        Q8 {
-            r: f32x8::from_array(q.map(|q| q.r)),
-            i: f32x8::from_array(q.map(|q| q.i)),
-            j: f32x8::from_array(q.map(|q| q.j)),
-            k: f32x8::from_array(q.map(|q| q.k)),
-        }
-    }
-}
-
 impl Julia {
     /// The estimate at eight quaternions, lane for lane the scalar [`Julia::estimate`], for the
     /// lanes whose bit is set in `busy` (0 for the others).
     #[inline]
     pub(super) fn estimate_packet(&self, q: &[Q4; LANES], busy: u8) -> [f32; LANES] {
+        let de = self.estimate8(Q8::gather(q));
+        // Idle lanes (bit l of `busy` clear) read 0.
+        let busy = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| {
+            if busy >> l & 1 == 1 {
+                f32::from_bits(u32::MAX)
+            } else {
+                0.0
+            }
+        }));
+        (busy & de).to_array()
+    }
+
+    /// The estimate at eight quaternions, lane for lane the scalar [`Julia::estimate`].
+    #[inline(always)]
+    pub(super) fn estimate8(&self, mut z: Q8) -> f32x8 {
         let n_max = self.params.iterations;
         let c = self.c;
         let (cr, ci, cj, ck) = (
@@ -82,7 +77,6 @@ impl Julia {
         );
         let escape2 = f32x8::splat(self.escape2);
         let (two, four, one) = (f32x8::splat(2.0), f32x8::splat(4.0), f32x8::splat(1.0));
-        let mut z = Q8::gather(q);
         // The squares of the components, shared by |z|² and the next squaring (the same
         // products the scalar code computes twice).
         let (mut rr, mut ii, mut jj, mut kk) = (z.r * z.r, z.i * z.i, z.j * z.j, z.k * z.k);
@@ -119,16 +113,7 @@ impl Julia {
         let pow2: f32x8 = wide::bytemuck::cast(biased << 23);
         let level = normal.select(pow2, f32x8::splat(0.0)) * f32x8::splat(self.ln_escape2);
         let de = f32x8::splat(0.25) * root * (ln8(m2) - level);
-        let de = de.is_nan().select(f32x8::splat(0.0), de);
-        // Idle lanes (bit l of `busy` clear) read 0.
-        let busy = f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| {
-            if busy >> l & 1 == 1 {
-                f32::from_bits(u32::MAX)
-            } else {
-                0.0
-            }
-        }));
-        (busy & de).to_array()
+        de.is_nan().select(f32x8::splat(0.0), de)
     }
 
     /// The nearest hit of each of `N` queries as `(t, object point)`, lane for lane what
@@ -143,38 +128,32 @@ impl Julia {
     ) -> [Option<(f32, Vec3A)>; N] {
         let mut out = [None; N];
         let mut pending = queries.iter().enumerate().filter_map(|(k, q)| {
-            q.and_then(|(ray, t0, t1)| Some((k, March::new(self, &ray, t0, t1)?)))
+            q.and_then(|(ray, t0, t1)| Some((k, Chord::new(self, &ray, t0, t1)?)))
         });
-        let mut lanes: [Option<(usize, March)>; LANES] = [None; LANES];
-        let mut points = [IDLE; LANES];
-        loop {
-            let mut busy = 0u8;
-            for (l, (p, lane)) in points.iter_mut().zip(&mut lanes).enumerate() {
-                if lane.is_none() {
-                    *lane = pending.next();
-                }
-                *p = match lane {
-                    Some((_, m)) => {
-                        busy |= 1 << l;
-                        m.point()
-                    }
-                    None => IDLE,
-                };
-            }
-            if busy == 0 {
-                return out;
-            }
-            let des = self.estimate_packet(&points, busy);
-            for (lane, de) in lanes.iter_mut().zip(des) {
-                let Some((k, m)) = lane.as_mut() else {
-                    continue;
-                };
-                if let Next::Done(hit) = m.advance(self, de) {
-                    costs[*k].steps += m.steps;
-                    out[*k] = hit;
-                    *lane = None;
+        let mut marches = Marches::idle();
+        let mut query = [0usize; LANES];
+        for (l, k) in query.iter_mut().enumerate() {
+            let Some((next, chord)) = pending.next() else {
+                break;
+            };
+            marches.start(self, l, chord);
+            *k = next;
+        }
+        while marches.busy() {
+            let de = self.estimate8(marches.points());
+            let mut done = marches.advance(self, de);
+            while done != 0 {
+                let l = done.trailing_zeros() as usize;
+                done &= done - 1;
+                let (hit, steps) = marches.finish(l);
+                out[query[l]] = hit;
+                costs[query[l]].steps += steps;
+                if let Some((next, chord)) = pending.next() {
+                    marches.start(self, l, chord);
+                    query[l] = next;
                 }
             }
         }
+        out
     }
 }

@@ -7,6 +7,7 @@
 //! where that order is converted.
 
 use glam::{Quat, Vec3A};
+use wide::f32x8;
 
 /// A quaternion `r + i·i + j·j + k·k` in f32.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -97,6 +98,37 @@ impl Q4 {
             r * d.j + a * self.j,
             r * d.k + a * self.k,
         )
+    }
+}
+
+/// Eight quaternions, one per lane of a packet, component by component.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Q8 {
+    pub r: f32x8,
+    pub i: f32x8,
+    pub j: f32x8,
+    pub k: f32x8,
+}
+
+impl Q8 {
+    /// From eight quaternions, lane `l` from `q[l]`.
+    #[inline(always)]
+    pub fn gather(q: &[Q4; 8]) -> Q8 {
+        Q8 {
+            r: f32x8::from(q.map(|q| q.r)),
+            i: f32x8::from(q.map(|q| q.i)),
+            j: f32x8::from(q.map(|q| q.j)),
+            k: f32x8::from(q.map(|q| q.k)),
+        }
+    }
+
+    /// Sets lane `l` to `q`.
+    #[inline(always)]
+    pub fn set(&mut self, l: usize, q: Q4) {
+        self.r.as_mut_array()[l] = q.r;
+        self.i.as_mut_array()[l] = q.i;
+        self.j.as_mut_array()[l] = q.j;
+        self.k.as_mut_array()[l] = q.k;
     }
 }
 

@@ -1,7 +1,8 @@
-//! The packet tracer against the scalar one it must reproduce bit for bit: the estimate on
-//! random quaternions, the hit (t, point) and step count of pinhole images, random rays from
-//! outside and rays leaving the surface (shadow rays), in packets of assorted sizes with idle
-//! lanes; and the ambient occlusion against its scalar definition.
+//! The packet tracer: the vector estimate against the scalar one on random quaternions, bit for
+//! bit; the hit (t, point) and step count of each ray the same whichever packet and lane traces
+//! it, with other rays beside it or alone (`hit_point`): pinhole images, random rays from outside
+//! and rays leaving the surface (shadow rays), in packets of assorted sizes with idle lanes; and
+//! the ambient occlusion against its scalar definition.
 
 use super::*;
 use crate::geometry::julia::packet::{LANES, Query};
