@@ -288,9 +288,9 @@ impl Accel<'_> {
                     object[l] = Some((inst.ray_to_object(ray), *t_min, *t_max));
                 }
             }
-            let hits = julia.hit_points_packet(&object, costs);
+            let hits = julia.occluded_packet(&object, costs);
             for l in 0..PACKET {
-                if hits[l].is_some() {
+                if hits[l] {
                     blocked[l] = true;
                     deferred[l] = Deferred::EMPTY;
                 }

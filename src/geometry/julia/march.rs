@@ -27,6 +27,12 @@
 //! - `refine`: regula falsi on `f = d − ε` over `[a, b]`, `f(a) > 0 > f(b)`; the end moved last
 //!   (`moved_a`, `moved_b`) for the Illinois halving.
 //!
+//! An occlusion query (`any_hit`) needs no refinement: its march ends at the first bracket, with
+//! the bracket's far end `b` as its hit. The refined hit lies in `(a, b]`, so it is inside
+//! `(t_min, t_max)` where `b` is (`b` is below the chord's end, and `a` is at or past its start):
+//! a ray is occluded exactly where the closest-hit march finds a hit, for about three estimates
+//! fewer a blocked ray.
+//!
 //! Every lane does the same IEEE operations in the same order whatever the other lanes do (a
 //! lane's result is selected from the operations of its own values), so a lane's march is one
 //! ray's march, bit for bit, on any x86-64; the work that no busy lane needs (the walk and
@@ -141,6 +147,8 @@ fn falsi(a: f32x8, fa: f32x8, b: f32x8, fb: f32x8) -> (f32x8, f32x8) {
 
 /// The marches of [`LANES`] rays, lane by lane (module docs).
 pub(super) struct Marches {
+    /// All ones for an occlusion query (module docs).
+    any_hit: f32x8,
     /// Each lane's chord, for its hit.
     chords: [Option<Chord>; LANES],
     /// The quaternion of each chord's start, the image of its unit direction; idle lanes sit at
@@ -181,11 +189,13 @@ pub(super) struct Marches {
 }
 
 impl Marches {
-    /// Every lane idle.
-    pub(super) fn idle() -> Marches {
+    /// Every lane idle; with `any_hit` every march ends at its first bracket of a crossing
+    /// (an occlusion query), else at the refined hit.
+    pub(super) fn idle(any_hit: bool) -> Marches {
         let zero = f32x8::splat(0.0);
         let q = |x: f32| f32x8::splat(x);
         Marches {
+            any_hit: if any_hit { f32x8::splat(TRUE) } else { zero },
             chords: [None; LANES],
             q0: Q8 {
                 r: q(IDLE.r),
@@ -355,7 +365,7 @@ impl Marches {
             // The bracket is narrow enough, or out of steps: the hit is b.
             let narrow = (b - a).simd_le(splat(REFINE_TOLERANCE) * epsilon(self.d0 + b));
             let (m, room) = falsi(a, fa, b, fb);
-            let ends = bracket & (narrow | out_of_steps | !room);
+            let ends = bracket & (narrow | out_of_steps | !room | self.any_hit);
             done |= ends;
             hit |= ends;
             hit_s = ends.select(b, hit_s);

@@ -422,10 +422,8 @@ impl Julia {
         t_max: f32,
         cost: &mut Cost,
     ) -> Option<(f32, Vec3A)> {
-        let [hit] = self.hit_points_packet(
-            &[Some((*ray, t_min, t_max))],
-            std::slice::from_mut(cost).try_into().unwrap(),
-        );
+        let [hit] =
+            self.hit_points_packet(&[Some((*ray, t_min, t_max))], std::array::from_mut(cost));
         hit
     }
 
@@ -477,7 +475,9 @@ impl Intersect for Julia {
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> bool {
         cost.primitives += 1;
-        self.hit_point(ray, t_min, t_max, cost).is_some()
+        let [blocked] =
+            self.occluded_packet(&[Some((*ray, t_min, t_max))], std::array::from_mut(cost));
+        blocked
     }
 
     /// Distance-estimated ambient occlusion (Hart et al. 1989 used the estimate for shading as

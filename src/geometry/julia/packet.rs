@@ -126,11 +126,35 @@ impl Julia {
         queries: &[Query; N],
         costs: &mut [Cost; N],
     ) -> [Option<(f32, Vec3A)>; N] {
+        self.march_packet::<N, false>(queries, costs)
+    }
+
+    /// Whether each of `N` queries is blocked: whether [`Julia::hit_points_packet`] would find a
+    /// hit, without refining it (the march ends at its first bracket of the crossing, whose
+    /// refined hit lies in the bracket; module docs of `march.rs`), adding each query's steps to
+    /// its `cost`.
+    pub fn occluded_packet<const N: usize>(
+        &self,
+        queries: &[Query; N],
+        costs: &mut [Cost; N],
+    ) -> [bool; N] {
+        self.march_packet::<N, true>(queries, costs)
+            .map(|h| h.is_some())
+    }
+
+    /// The marches of `N` queries, eight at a time; with `ANY_HIT` a march ends at the first
+    /// bracket of a crossing, its hit the bracket's far end.
+    #[inline(always)]
+    fn march_packet<const N: usize, const ANY_HIT: bool>(
+        &self,
+        queries: &[Query; N],
+        costs: &mut [Cost; N],
+    ) -> [Option<(f32, Vec3A)>; N] {
         let mut out = [None; N];
         let mut pending = queries.iter().enumerate().filter_map(|(k, q)| {
             q.and_then(|(ray, t0, t1)| Some((k, Chord::new(self, &ray, t0, t1)?)))
         });
-        let mut marches = Marches::idle();
+        let mut marches = Marches::idle(ANY_HIT);
         let mut query = [0usize; LANES];
         for (l, k) in query.iter_mut().enumerate() {
             let Some((next, chord)) = pending.next() else {
