@@ -1,5 +1,7 @@
-//! Criterion benchmarks of the interpolation core: ns per sample of slerp, squad and the C2
-//! spline, and track sampling with 10 vs 100,000 keys (the ratio shows the O(log n) search).
+//! Criterion benchmarks of the interpolation core: ns per sample of slerp, squad, the C2
+//! spline and the minimal-acceleration spline, track sampling with 10 vs 100,000 keys (the
+//! ratio shows the O(log n) search), and the construction of the minimal-acceleration spline
+//! for 10, 100 and 1000 keys.
 //!
 //! Run with `cargo bench --bench interp`.
 
@@ -8,6 +10,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{DQuat, DVec3};
 
+use inbetween::interp::minimal_acceleration::MinimalAccelerationSpline;
 use inbetween::interp::quat::{SlerpArc, slerp};
 use inbetween::interp::rotation_curve::{RotationCurve, RotationMode};
 use inbetween::interp::rotation_spline::{EndCondition, RotationSpline};
@@ -77,6 +80,18 @@ fn bench(c: &mut Criterion) {
         })
     });
 
+    let minimal = MinimalAccelerationSpline::new(&times, &ks).unwrap();
+    c.bench_function(
+        "minimal-acceleration spline (segment eval, per sample)",
+        |b| {
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) & 1023;
+                black_box(black_box(&minimal).eval(i % 9, us[i]))
+            })
+        },
+    );
+
     for n in [10usize, 100_000] {
         let (times, ks) = keys(n);
         let track = Track::new(
@@ -108,9 +123,28 @@ fn bench(c: &mut Criterion) {
     }
 }
 
+/// Construction of the minimal-acceleration spline (the Gauss–Newton solve from the C2 spline).
+fn construction(c: &mut Criterion) {
+    let mut group = c.benchmark_group("minimal-acceleration construction");
+    group.sample_size(10);
+    for n in [10usize, 100, 1000] {
+        let (times, ks) = keys(n);
+        group.bench_function(format!("{n} keys"), |b| {
+            b.iter(|| black_box(MinimalAccelerationSpline::new(&times, &ks).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = construct;
+    config = Criterion::default().measurement_time(std::time::Duration::from_secs(3)).warm_up_time(std::time::Duration::from_millis(200));
+    targets = construction
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(50).measurement_time(std::time::Duration::from_secs(2)).warm_up_time(std::time::Duration::from_millis(500));
     targets = bench
 }
-criterion_main!(benches);
+criterion_main!(benches, construct);

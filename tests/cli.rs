@@ -74,7 +74,8 @@ fn interp_takes_keys_in_every_form() {
     assert_eq!(code, 0, "{err}");
     let lines: Vec<&str> = out.lines().collect();
     assert!(lines[0].starts_with("mode,t,qw,qx,qy,qz"));
-    assert_eq!(lines.len(), 1 + 9 * 3);
+    // A header, then every rotation mode (ten) at three instants.
+    assert_eq!(lines.len(), 1 + 10 * 3);
 }
 
 #[test]

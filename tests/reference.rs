@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use glam::{DMat3, DQuat, DVec3};
 use serde_json::Value;
 
+use inbetween::interp::minimal_acceleration::{MinimalAccelerationSpline, STATIONARITY_TOLERANCE};
 use inbetween::interp::quat::{nlerp, slerp};
 use inbetween::interp::rotation::{angle_between, is_rotation, mat_from_rows, matrix_lerp};
 use inbetween::interp::rotation_curve::{
@@ -305,6 +306,85 @@ fn c2_spline_interpolates_is_c2_and_bends_less_than_scipy() {
             "{name}: quadrature disagrees"
         );
     }
+}
+
+/// The minimal-acceleration spline on scipy's four RotationSpline cases: through the keys, C2,
+/// and bending strictly less than both the C2 spline with natural ends and scipy's own curve
+/// (the C2 spline with chord ends reproduces it; the trapezoid on scipy's 50 samples agrees).
+#[test]
+fn minimal_acceleration_bends_less_than_the_c2_spline_and_scipy() {
+    let data = load("spline_cases.json");
+    let mut single_axis_cases = 0;
+    for case in list(&data, "cases") {
+        let name = case["name"].as_str().unwrap();
+        let times: Vec<f64> = list(case, "key_times").iter().map(f).collect();
+        let keys: Vec<DQuat> = list(case, "key_quat_wxyz").iter().map(quat).collect();
+        let min = MinimalAccelerationSpline::new(&times, &keys).unwrap();
+        for (i, (&t, &k)) in times.iter().zip(&keys).enumerate() {
+            let seg = min.segment_at(t);
+            let u = (t - times[seg]) / (times[seg + 1] - times[seg]);
+            assert!(angle_between(min.eval(seg, u), k) < 1e-9, "{name}: key {i}");
+        }
+        for i in 1..times.len() - 1 {
+            let (wl, wr) = (
+                min.angular_velocity(i - 1, 1.0),
+                min.angular_velocity(i, 0.0),
+            );
+            let (al, ar) = (
+                min.angular_acceleration(i - 1, 1.0),
+                min.angular_acceleration(i, 0.0),
+            );
+            assert!(
+                (wl - wr).length() < 1e-9 * (1.0 + wl.length()),
+                "{name}: ω at {i}"
+            );
+            assert!(
+                (al - ar).length() < 1e-9 * (1.0 + al.length()),
+                "{name}: α at {i}"
+            );
+        }
+        let e = min.acceleration_energy();
+        let e_c2 = RotationSpline::new(&times, &keys, EndCondition::Natural)
+            .unwrap()
+            .acceleration_energy();
+        let e_scipy = RotationSpline::new(&times, &keys, EndCondition::Chord)
+            .unwrap()
+            .acceleration_energy();
+        let r = min.report();
+        println!(
+            "{name}: ∫|α|² minimal {e:.6e}, C2 natural {e_c2:.6e} (ratio {:.4}), scipy {e_scipy:.6e} (ratio {:.4}); {} Gauss–Newton iterations, stationarity {:.1e}",
+            e / e_c2,
+            e / e_scipy,
+            r.iterations,
+            r.stationarity
+        );
+        // Keys about one fixed axis (the rotation vectors from the first key all parallel):
+        // the C2 spline is already optimal there, elsewhere strictly beaten.
+        let logs: Vec<DVec3> = keys
+            .iter()
+            .map(|k| inbetween::interp::quat::log(keys[0].conjugate() * *k))
+            .collect();
+        let axis =
+            logs.iter().copied().fold(
+                DVec3::ZERO,
+                |a, l| if l.length() > a.length() { l } else { a },
+            );
+        let single_axis = logs
+            .iter()
+            .all(|l| l.cross(axis).length() < 1e-9 * (1.0 + l.length()));
+        if single_axis {
+            single_axis_cases += 1;
+            assert!((e - e_c2).abs() <= 1e-6 * e_c2, "{name}: {e} vs C2 {e_c2}");
+        } else {
+            assert!(e < e_c2 * (1.0 - 1e-6), "{name}: {e} vs C2 {e_c2}");
+        }
+        assert!(e < e_scipy, "{name}: {e} vs scipy {e_scipy}");
+        assert!(r.stationarity <= STATIONARITY_TOLERANCE);
+    }
+    assert_eq!(
+        single_axis_cases, 1,
+        "the reference has one single-axis case"
+    );
 }
 
 fn uniform_times(n: usize) -> Vec<f64> {

@@ -126,6 +126,16 @@ fn scene_probes() -> Vec<(&'static str, String)> {
             "emitter shape.box",
             object("emitter = { shape = { box = { zzz_unknown = 1 } } }"),
         ),
+        (
+            "[[ik]]",
+            format!("{CAMERA}[[ik]]\nchain = []\nend = \"a\"\nzzz_unknown = 1\n"),
+        ),
+        (
+            "[ik.joints.NAME]",
+            format!(
+                "{CAMERA}[[ik]]\nchain = []\nend = \"a\"\n[ik.joints.a]\naxis = [0, 0, 1]\nzzz_unknown = 1\n"
+            ),
+        ),
         ("rotation", object("rotate = { zzz_unknown = 1 }")),
         (
             "rotation key",
@@ -232,6 +242,7 @@ fn accepted() -> BTreeMap<String, BTreeSet<String>> {
     add("extrapolate", names(&Extrapolation::NAMES));
     add("anchor", names(&Anchor::NAMES));
     add("integrator", names(&Integrator::NAMES));
+    add("ik solver", names(&inbetween::sim::ik::IkSolver::NAMES));
     add(
         "functions",
         names(&[expr::UNARY_FUNCTIONS, expr::BINARY_FUNCTIONS].concat()),
@@ -353,6 +364,11 @@ fn constants() -> BTreeMap<&'static str, Vec<f64>> {
         ("MAX_CAPTION_CHARS", vec![MAX_CAPTION_CHARS as f64]),
         ("MAX_KEY_TIME", vec![MAX_KEY_TIME]),
         ("MAX_STEP", vec![inbetween::sim::world::MAX_STEP]),
+        ("MAX_JOINTS", vec![inbetween::sim::ik::MAX_JOINTS as f64]),
+        (
+            "MAX_ITERATIONS",
+            vec![inbetween::sim::ik::MAX_ITERATIONS as f64],
+        ),
         (
             "ALLOWED_LINEAR_ERROR",
             vec![inbetween::sim::rapier::ALLOWED_LINEAR_ERROR],

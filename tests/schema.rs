@@ -449,6 +449,12 @@ fn scene_contexts() -> Vec<(&'static str, Vec<String>)> {
             vec!["/definitions/object/properties/emitter/properties/shape/properties/box"],
         ),
         ("anchor", vec!["/definitions/caption/properties/anchor"]),
+        ("[[ik]]", vec!["/properties/ik/items"]),
+        (
+            "[ik.joints.NAME]",
+            vec!["/properties/ik/items/properties/joints/additionalProperties"],
+        ),
+        ("ik solver", vec!["/properties/ik/items/properties/solver"]),
         ("rotation", vec!["/definitions/rotation"]),
         ("rotation key", vec!["/definitions/rotationKey"]),
         (

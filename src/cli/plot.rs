@@ -1,5 +1,5 @@
-//! `inbetween plot`: each named object's angular speed and angle from its first plotted
-//! orientation over the frames, drawn as an SVG or a PNG ([`crate::output::plot`]; the format
+//! `inbetween plot`: each named object's angular speed, angle from its first plotted
+//! orientation and angular acceleration (with `∫|α|² dt` in the legend) over the frames, drawn as an SVG or a PNG ([`crate::output::plot`]; the format
 //! is the `--out` file's extension) — the lecture's
 //! point that interpolating along the chord (nlerp, matrix lerp) speeds up in the middle of a
 //! segment while slerp does not.
@@ -7,7 +7,11 @@
 //! The orientation at a frame is the pose's rotation or, for a matrix that is not one (matrix
 //! lerp), the nearest rotation of its 3x3, so every mode plots. The scene can be sampled at
 //! frames only, so the speed is the angle between consecutive listed frames over their time
-//! step, plotted at the midpoint time.
+//! step, plotted at the midpoint time; the acceleration is the change of the world angular
+//! velocity `2 log(q₁ q₀⁻¹) / Δt` between consecutive steps over the time between their
+//! midpoints (its magnitude is the body frame's too), plotted at the middle frame, and
+//! `∫|α|² dt` is its sum times that time (a velocity that jumps at a key, as slerp's does,
+//! shows as a spike of about `Δω / Δt`, and its energy grows with the frame rate).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -65,7 +69,7 @@ pub fn plot(plan: &PlotPlan, out: &mut dyn Write) -> Result<(), CliError> {
     let scene = Scene::load(&plan.scene)?;
     let curves = sample_curves(&scene, &plan.objects, plan.frames.as_deref())?;
     let title = format!(
-        "{}: angular speed and angle from the first frame",
+        "{}: angular speed, angle from the first frame, angular acceleration",
         plan.scene.file_name().map_or_else(
             || plan.scene.display().to_string(),
             |n| n.to_string_lossy().into_owned()
@@ -152,6 +156,29 @@ fn curves_of(name: &str, rs: &[(f64, DQuat)]) -> PlotCurves {
             )
         })
         .collect();
+    // World angular velocities between consecutive samples, at their midpoints.
+    let omega: Vec<(f64, glam::DVec3)> = rs
+        .windows(2)
+        .filter(|w| w[1].0 > w[0].0)
+        .map(|w| {
+            let (t0, q0) = w[0];
+            let (t1, q1) = w[1];
+            (
+                0.5 * (t0 + t1),
+                2.0 * crate::interp::quat::log(q1 * q0.conjugate()) / (t1 - t0),
+            )
+        })
+        .collect();
+    let alpha: Vec<(f64, f64, f64)> = omega
+        .windows(2)
+        .map(|w| {
+            let dt = w[1].0 - w[0].0;
+            let a = (w[1].1 - w[0].1).length() / dt;
+            (0.5 * (w[0].0 + w[1].0), a, dt)
+        })
+        .collect();
+    let energy = (!alpha.is_empty()).then(|| alpha.iter().map(|&(_, a, dt)| a * a * dt).sum());
+    let acceleration = alpha.iter().map(|&(t, a, _)| (t, a.to_degrees())).collect();
     let angle = match rs.first() {
         Some(&(_, first)) => rs
             .iter()
@@ -163,6 +190,8 @@ fn curves_of(name: &str, rs: &[(f64, DQuat)]) -> PlotCurves {
         name: name.to_owned(),
         speed,
         angle,
+        acceleration,
+        energy,
     }
 }
 
@@ -232,6 +261,16 @@ keys = [
             mid > 1.2 * first && mid > 1.2 * last,
             "{first} {mid} {last}"
         );
+        // slerp between two keys turns at a constant rate: no acceleration, no energy; nlerp's
+        // rate changes.
+        assert_eq!(arc.acceleration.len(), 29);
+        assert!(
+            arc.acceleration.iter().all(|&(_, a)| a < 1e-6),
+            "{:?}",
+            arc.acceleration
+        );
+        assert!(arc.energy.unwrap() < 1e-12);
+        assert!(chord.energy.unwrap() > 1e-3, "{:?}", chord.energy);
         // Both end 170 degrees from where they started.
         for c in &curves {
             assert_eq!(c.angle[0], (0.0, 0.0));
@@ -278,6 +317,22 @@ keys = [
             nlerp_spread > 0.2,
             "nlerp's speed varies by only {nlerp_spread}"
         );
+    }
+
+    /// The minimal-acceleration scene between its first and last key (frames 6 to 78): the
+    /// energy from the frames orders the four curves as the theory does.
+    #[test]
+    fn minimal_acceleration_bends_least_in_the_shipped_scene() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/minimal_acceleration.toml");
+        let scene = Scene::load(&path).unwrap();
+        let curves = sample_curves(
+            &scene,
+            &names(&["slerp", "squad", "spline", "minimal"]),
+            Some("6-78"),
+        )
+        .unwrap();
+        let e: Vec<f64> = curves.iter().map(|c| c.energy.unwrap()).collect();
+        assert!(e[3] < e[2] && e[2] < e[1] && e[1] < e[0], "{e:?}");
     }
 
     #[test]

@@ -6,6 +6,7 @@
 pub mod euler;
 pub mod expr;
 pub mod key_times;
+pub mod minimal_acceleration;
 pub mod named;
 pub mod quat;
 pub mod reparam;

@@ -76,7 +76,7 @@ fn skew(v: DVec3) -> DMat3 {
 
 /// The right Jacobian `J_r(φ) = I − (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×²`: body angular
 /// velocity from the derivative of the rotation vector, `ω = J_r(φ) φ'`.
-fn right_jacobian(phi: DVec3) -> DMat3 {
+pub(crate) fn right_jacobian(phi: DVec3) -> DMat3 {
     let theta = phi.length();
     let (k1, k2) = if theta < SMALL_ANGLE {
         let t2 = theta * theta;
@@ -94,7 +94,7 @@ fn right_jacobian(phi: DVec3) -> DMat3 {
 
 /// The inverse right Jacobian `J_r⁻¹(φ) = I + ½ [φ]× + (1/θ² − (1 + cos θ)/(2 θ sin θ)) [φ]×²`.
 /// Defined for `θ < 2π`; the spline only uses it for `θ ≤ π`.
-fn right_jacobian_inverse(phi: DVec3) -> DMat3 {
+pub(crate) fn right_jacobian_inverse(phi: DVec3) -> DMat3 {
     let theta = phi.length();
     let k = if theta < SMALL_ANGLE {
         1.0 / 12.0 + theta * theta / 720.0
@@ -107,7 +107,7 @@ fn right_jacobian_inverse(phi: DVec3) -> DMat3 {
 
 /// `(d/dt J_r(φ)) φ'`: the part of the angular acceleration `J_r(φ) φ'' + (d/dt J_r(φ)) φ'` that
 /// is nonlinear in the rotation vector.
-fn acceleration_nonlinear_term(phi: DVec3, dphi: DVec3) -> DVec3 {
+pub(crate) fn acceleration_nonlinear_term(phi: DVec3, dphi: DVec3) -> DVec3 {
     let theta = phi.length();
     let (k1, k2, k3) = if theta < SMALL_ANGLE {
         let t2 = theta * theta;

@@ -1,6 +1,7 @@
 //! Curves over time as an SVG or a PNG: each object's angular speed (degrees per second) in
-//! the top panel and its angle from its first orientation (degrees) in the bottom one, every
-//! object on both (`inbetween plot`). Pure data in, a file out, written atomically like the
+//! the top panel, its angle from its first orientation (degrees) in the middle one and the
+//! magnitude of its angular acceleration (degrees per second squared) in the bottom one, whose
+//! legend gives each object's `∫|α|² dt`; every object on all three (`inbetween plot`). Pure data in, a file out, written atomically like the
 //! images.
 //!
 //! **SVG.** Text (title, axis descriptions, tick labels, legend) are SVG `<text>` elements laid
@@ -24,12 +25,16 @@ use crate::output::image::{ImageError, write_bytes_atomically};
 mod backend;
 
 /// One object's curves. `speed` holds `(t, degrees per second)` (samples between frames, at
-/// their midpoint times), `angle` holds `(t, degrees from the first sample)` at the frames.
+/// their midpoint times), `angle` holds `(t, degrees from the first sample)` at the frames,
+/// `acceleration` holds `(t, degrees per second squared)` and `energy` is `∫|α|² dt` in
+/// rad²/s³ (both from the samples; `None` with fewer than three).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotCurves {
     pub name: String,
     pub speed: Vec<(f64, f64)>,
     pub angle: Vec<(f64, f64)>,
+    pub acceleration: Vec<(f64, f64)>,
+    pub energy: Option<f64>,
 }
 
 /// Why a plot could not be drawn or written.
@@ -60,7 +65,7 @@ pub fn check_plot_size((w, h): (u32, u32)) -> Result<(), PlotError> {
     }
 }
 
-/// Renders the two panels to SVG text, `size` pixels.
+/// Renders the three panels to SVG text, `size` pixels.
 pub fn render_svg(
     title: &str,
     curves: &[PlotCurves],
@@ -76,7 +81,7 @@ pub fn render_svg(
     Ok(svg)
 }
 
-/// Renders the two panels to an opaque image of `size` pixels (module docs).
+/// Renders the three panels to an opaque image of `size` pixels (module docs).
 pub fn render_png(
     title: &str,
     curves: &[PlotCurves],
@@ -150,21 +155,53 @@ where
 {
     root.fill(&WHITE)?;
     let root = root.titled(title, ("sans-serif", 22 * scale))?;
-    let panels = root.split_evenly((2, 1));
+    let panels = root.split_evenly((3, 1));
     let (t0, t1) = time_range(curves);
-    let panel_of = |area, caption, unit, pick: fn(&PlotCurves) -> &Vec<(f64, f64)>| {
-        panel(area, caption, unit, (t0, t1), curves, pick, scale)
+    let plain = |c: &PlotCurves| c.name.clone();
+    let panel_of = |area, caption, unit, pick: fn(&PlotCurves) -> &Vec<(f64, f64)>, label| {
+        panel(area, caption, unit, (t0, t1), curves, pick, label, scale)
     };
-    panel_of(&panels[0], "angular speed", "deg/s", |c| &c.speed)?;
+    panel_of(&panels[0], "angular speed", "deg/s", |c| &c.speed, &plain)?;
     panel_of(
         &panels[1],
         "angle from the first plotted frame",
         "deg",
         |c| &c.angle,
+        &plain,
+    )?;
+    panel_of(
+        &panels[2],
+        "angular acceleration (legend: integral of |a|^2 dt, rad^2/s^3, from the frames)",
+        "deg/s^2",
+        |c| &c.acceleration,
+        &energy_label,
     )?;
     Ok(())
 }
 
+/// The acceleration panel's legend: the name and `∫|α|² dt`.
+fn energy_label(c: &PlotCurves) -> String {
+    match c.energy {
+        Some(e) => format!("{}: {}", c.name, significant(e)),
+        None => c.name.clone(),
+    }
+}
+
+/// Four significant digits, in plain or scientific notation as the size asks.
+fn significant(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
+        let digits = if x == 0.0 {
+            3
+        } else {
+            (3 - x.abs().log10().floor() as i32).max(0) as usize
+        };
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     caption: &str,
@@ -172,6 +209,7 @@ fn panel<DB: DrawingBackend>(
     (t0, t1): (f64, f64),
     curves: &[PlotCurves],
     pick: fn(&PlotCurves) -> &Vec<(f64, f64)>,
+    label: &dyn Fn(&PlotCurves) -> String,
     scale: u32,
 ) -> DrawResult
 where
@@ -209,7 +247,7 @@ where
         let legend = 20 * scale as i32;
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(stroke)))?
-            .label(c.name.as_str())
+            .label(label(c))
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + legend, y)], color.stroke_width(stroke))
             });
@@ -260,11 +298,15 @@ pub(crate) mod tests {
                 name: "alpha".into(),
                 speed: vec![(0.05, 10.0), (0.15, 20.0)],
                 angle: vec![(0.0, 0.0), (0.1, 1.0), (0.2, 3.0)],
+                acceleration: vec![(0.1, 100.0)],
+                energy: Some(0.030_461_7),
             },
             PlotCurves {
                 name: "beta".into(),
                 speed: vec![(0.05, 15.0), (0.15, 15.0)],
                 angle: vec![(0.0, 0.0), (0.1, 1.5), (0.2, 3.0)],
+                acceleration: vec![(0.1, 0.0)],
+                energy: Some(0.0),
             },
         ]
     }
@@ -282,6 +324,9 @@ pub(crate) mod tests {
         assert!(body.trim_end().ends_with("</svg>"));
         assert!(has_text(&text, "alpha") && has_text(&text, "beta"));
         assert!(text.contains("angular speed") && text.contains("<polyline"));
+        // The third panel, its legend with each object's energy.
+        assert!(text.contains("angular acceleration") && text.contains("deg/s^2"));
+        assert!(has_text(&text, "alpha: 0.03046") && has_text(&text, "beta: 0.000"));
     }
 
     #[test]
@@ -310,6 +355,8 @@ pub(crate) mod tests {
             name: "still".into(),
             speed: vec![],
             angle: vec![(2.0, 0.0)],
+            acceleration: vec![],
+            energy: None,
         };
         let svg = render_svg("one frame", std::slice::from_ref(&one), PLOT_SIZE).unwrap();
         assert!(has_text(&svg, "still"));

@@ -4,6 +4,10 @@
 //! scale` — in f64, converting to the renderer's f32 only at the end. [`Scene::poses`] gives the
 //! same transforms in f64, for `inbetween sample`.
 //!
+//! `[[ik]]` chains are solved here, per frame and from the rest pose (so a frame never depends
+//! on another): the hierarchy is placed, each chain is solved against it, and the hierarchy is
+//! placed again with every joint turned by its solution after its own rotation.
+//!
 //! An aimed object (or camera) takes its origin from the hierarchy and its turning from the aim,
 //! in world space ([`super::aim`]): `world = T(parent's world · translate) × R_aim × S(scale)`.
 //! `along_path` differentiates the object's own `translate` by central differences (±1 ms,
@@ -11,6 +15,7 @@
 //! either side is used, and where it does not move at all, the identity.
 
 mod caption;
+mod ik;
 
 use std::borrow::Cow;
 
@@ -362,6 +367,20 @@ impl Scene {
     // ---- the hierarchy ----
 
     fn place_all(&self, now: &Instant, frame: u64) -> Result<Vec<Placed>, SceneError> {
+        if self.ik.is_empty() {
+            return self.place_pass(now, frame, &[]);
+        }
+        Ok(self.place_with_ik(now, frame)?.0)
+    }
+
+    /// Every object in evaluation order, joint `i` turned by `turns[i]` after its own rotation
+    /// (`turns` empty: none).
+    fn place_pass(
+        &self,
+        now: &Instant,
+        frame: u64,
+        turns: &[Option<DQuat>],
+    ) -> Result<Vec<Placed>, SceneError> {
         let mut placed = vec![
             Placed {
                 world: DAffine3::IDENTITY,
@@ -370,7 +389,8 @@ impl Scene {
             self.objects.len()
         ];
         for &i in &self.order {
-            placed[i] = self.place(i, &placed, now, frame)?;
+            let turn = turns.get(i).copied().flatten();
+            placed[i] = self.place(i, &placed, now, frame, turn)?;
         }
         Ok(placed)
     }
@@ -382,6 +402,7 @@ impl Scene {
         placed: &[Placed],
         now: &Instant,
         frame: u64,
+        turn: Option<DQuat>,
     ) -> Result<Placed, SceneError> {
         let o = &self.objects[i];
         let what = format!("object \"{}\"", o.name);
@@ -415,9 +436,16 @@ impl Scene {
         }
         let placed = match &o.rotate {
             RotationSpec::Rotation(r) => {
-                let orientation = r
+                let mut orientation = r
                     .sample(now.t, now.frame, now.vars())
                     .map_err(|e| self.value_error(&o.path.key("rotate"), frame, now, &what, e))?;
+                // An IK joint's solved turn comes after its own (rest) rotation.
+                if let Some(d) = turn {
+                    orientation = match orientation {
+                        Orientation::Rotation(q) => Orientation::Rotation(q * d),
+                        Orientation::Linear(m) => Orientation::Linear(m * DMat3::from_quat(d)),
+                    };
+                }
                 let local = DAffine3::from_mat3_translation(orientation.matrix() * s, translate);
                 let world = parent.world * local;
                 // The quaternion passes through a parent whose linear part is a rotation times

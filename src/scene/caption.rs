@@ -33,6 +33,17 @@ pub(crate) enum Piece {
     Energy(usize, usize),
     /// A body's energy change since t = 0, per cent of its energy at t = 0.
     EnergyDrift(usize, usize),
+    /// An IK chain's (its `[[ik]]` index) distance from its end to its target, scene units.
+    IkResidual(usize, usize),
+    /// The iterations an IK chain's solve took.
+    IkIterations(usize),
+}
+
+/// What a caption may show of an `[[ik]]` chain at a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct IkReadout {
+    pub residual: f64,
+    pub iterations: usize,
 }
 
 /// What a caption may show of a body at a time: its mechanical energy (kinetic plus potential,
@@ -57,10 +68,22 @@ impl Template {
     /// bodies by `bodies` (the names of the objects with a body, in `Scene::bodies` order:
     /// `{NAME.energy}`, `{NAME.energy_drift}`). The error says what is wrong with which
     /// placeholder.
+    #[cfg(test)]
     pub(crate) fn parse(
         text: &str,
         variables: &[String],
         bodies: &[String],
+    ) -> Result<Self, String> {
+        Self::parse_with_chains(text, variables, bodies, &[])
+    }
+
+    /// [`Template::parse`] with the end effectors of the `[[ik]]` chains, in file order
+    /// (`{END.ik_residual}`, `{END.ik_iterations}`).
+    pub(crate) fn parse_with_chains(
+        text: &str,
+        variables: &[String],
+        bodies: &[String],
+        chains: &[String],
     ) -> Result<Self, String> {
         let mut pieces = Vec::new();
         let mut literal = String::new();
@@ -92,7 +115,7 @@ impl Template {
                     if !literal.is_empty() {
                         pieces.push(Piece::Literal(std::mem::take(&mut literal)));
                     }
-                    pieces.push(Self::placeholder(&inner, variables, bodies)?);
+                    pieces.push(Self::placeholder(&inner, variables, bodies, chains)?);
                 }
                 c => literal.push(c),
             }
@@ -103,7 +126,12 @@ impl Template {
         Ok(Self { pieces })
     }
 
-    fn placeholder(inner: &str, variables: &[String], bodies: &[String]) -> Result<Piece, String> {
+    fn placeholder(
+        inner: &str,
+        variables: &[String],
+        bodies: &[String],
+        chains: &[String],
+    ) -> Result<Piece, String> {
         let (name, format) = match inner.split_once(':') {
             Some((n, f)) => (n.trim(), Some(f.trim())),
             None => (inner.trim(), None),
@@ -130,6 +158,28 @@ impl Template {
             "frame" if decimals.is_none() => Ok(Piece::Frame),
             "frame" => Err("`{frame}` is a whole number and takes no format".to_owned()),
             "t" => Ok(Piece::Time(decimals.unwrap_or(2))),
+            _ if name.ends_with(".ik_residual") || name.ends_with(".ik_iterations") => {
+                let (object, what) = name.rsplit_once('.').expect("ends with a dotted name");
+                let Some(k) = chains.iter().position(|b| b == object) else {
+                    return Err(format!(
+                        "`{{{inner}}}`: \"{object}\" is the end of no [[ik]] chain (ends: {})",
+                        if chains.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            chains.join(", ")
+                        }
+                    ));
+                };
+                if what == "ik_residual" {
+                    Ok(Piece::IkResidual(k, decimals.unwrap_or(6)))
+                } else if decimals.is_none() {
+                    Ok(Piece::IkIterations(k))
+                } else {
+                    Err(format!(
+                        "`{{{inner}}}` is a whole number and takes no format"
+                    ))
+                }
+            }
             _ if name.ends_with(".energy") || name.ends_with(".energy_drift") => {
                 let (object, what) = name.rsplit_once('.').expect("ends with a dotted name");
                 let Some(k) = bodies.iter().position(|b| b == object) else {
@@ -158,6 +208,10 @@ impl Template {
                         known.push(format!("{b}.energy"));
                         known.push(format!("{b}.energy_drift"));
                     }
+                    for c in chains {
+                        known.push(format!("{c}.ik_residual"));
+                        known.push(format!("{c}.ik_iterations"));
+                    }
                     Err(format!(
                         "`{{{inner}}}` names nothing: a caption may show {}",
                         known
@@ -172,12 +226,25 @@ impl Template {
     }
 
     /// The text at a frame.
+    #[cfg(test)]
     pub(crate) fn fill(
         &self,
         frame: u64,
         t: f64,
         variables: &[f64],
         bodies: &[BodyReadout],
+    ) -> String {
+        self.fill_with_chains(frame, t, variables, bodies, &[])
+    }
+
+    /// [`Template::fill`] with the `[[ik]]` chains' readouts, in file order.
+    pub(crate) fn fill_with_chains(
+        &self,
+        frame: u64,
+        t: f64,
+        variables: &[f64],
+        bodies: &[BodyReadout],
+        chains: &[IkReadout],
     ) -> String {
         let mut out = String::new();
         for p in &self.pieces {
@@ -201,6 +268,16 @@ impl Template {
                     let v = bodies.get(*k).map_or(f64::NAN, |b| b.drift_percent);
                     let _ = write!(out, "{:+.*}", d, clean(v, *d));
                 }
+                Piece::IkResidual(k, d) => {
+                    let v = chains.get(*k).map_or(f64::NAN, |c| c.residual);
+                    let _ = write!(out, "{:.*}", d, clean(v, *d));
+                }
+                Piece::IkIterations(k) => match chains.get(*k) {
+                    Some(c) => {
+                        let _ = write!(out, "{}", c.iterations);
+                    }
+                    None => out.push('?'),
+                },
             }
         }
         out
@@ -287,6 +364,26 @@ mod tests {
             let e = Template::parse(text, &vars(), &[]).unwrap_err();
             assert!(e.contains(expect), "{text}: {e}");
         }
+    }
+
+    #[test]
+    fn ik_chains_show_their_residual_and_iterations() {
+        let chains = vec!["hand".to_owned()];
+        let t = Template::parse_with_chains(
+            "{hand.ik_residual:.4} m in {hand.ik_iterations}",
+            &[],
+            &[],
+            &chains,
+        )
+        .unwrap();
+        let r = IkReadout {
+            residual: 0.012_34,
+            iterations: 5,
+        };
+        assert_eq!(t.fill_with_chains(0, 0.0, &[], &[], &[r]), "0.0123 m in 5");
+        let e = Template::parse_with_chains("{arm.ik_residual}", &[], &[], &chains).unwrap_err();
+        assert!(e.contains("ends: hand"), "{e}");
+        assert!(Template::parse_with_chains("{hand.ik_iterations:.1}", &[], &[], &chains).is_err());
     }
 
     #[test]

@@ -70,6 +70,42 @@ pub struct SceneFile {
     pub captions: Vec<CaptionFile>,
     /// The physics of the objects with a `body`: needed once any object has one.
     pub simulation: Option<SimulationFile>,
+    /// Inverse kinematics: chains of objects whose rotations are solved per frame.
+    #[serde(default)]
+    pub ik: Vec<IkFile>,
+}
+
+/// `[[ik]]`: a chain of objects (root first, each the parent of the next) whose rotations are
+/// solved at every frame so that `end` (a descendant of the last) reaches the target. Each
+/// joint keeps its own `rotate` as its rest pose; the solved turn is applied after it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IkFile {
+    pub chain: Vec<String>,
+    pub end: String,
+    /// A point in world space (any animated vector); or `target_object`.
+    pub target: Option<VectorFile>,
+    /// An object whose origin is the target; or `target`.
+    pub target_object: Option<String>,
+    /// `"damped-least-squares"` (default), `"jacobian-transpose"` or `"ccd"`.
+    pub solver: Option<String>,
+    /// Iterations per frame at most (default 100).
+    pub iterations: Option<u64>,
+    /// Stop once the end is this close to the target, scene units (default 1e-9).
+    pub tolerance: Option<f64>,
+    /// Hinges, by joint name: those joints turn about one axis only.
+    #[serde(default)]
+    pub joints: BTreeMap<String, IkJointFile>,
+}
+
+/// `[ik.joints.NAME]`: a hinge joint.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IkJointFile {
+    /// The hinge's axis in the joint's rest frame.
+    pub axis: [f64; 3],
+    /// `[min, max]` angle from the rest pose, degrees (default: no limits).
+    pub limits_deg: Option<[f64; 2]>,
 }
 
 /// `[simulation]`: the fixed step and the gravity of every body's simulation, and which engine

@@ -143,6 +143,33 @@ pub struct Scene {
     /// The baked particle systems (`ObjectSpec::particles` indexes them): their sphere sets
     /// are rebuilt per frame.
     pub(crate) particles: Vec<ParticleSpec>,
+    /// The `[[ik]]` chains, in the order they are solved (each after any chain its root hangs
+    /// from).
+    pub(crate) ik: Vec<IkSpec>,
+}
+
+/// A compiled `[[ik]]` chain.
+#[derive(Debug, Clone)]
+pub(crate) struct IkSpec {
+    /// Object indices, root first, each the parent of the next.
+    pub chain: Vec<usize>,
+    /// The end effector: a descendant of the last joint.
+    pub end: usize,
+    pub target: IkTarget,
+    pub joints: Vec<crate::sim::ik::Joint>,
+    pub settings: crate::sim::ik::IkSettings,
+    pub path: FieldPath,
+    /// Its place among the file's `[[ik]]` tables (captions name chains in file order).
+    pub file_index: usize,
+}
+
+/// Where an IK chain reaches.
+#[derive(Debug, Clone)]
+pub(crate) enum IkTarget {
+    /// A point in world space.
+    Point(AnimatedVec3),
+    /// An object's origin (index into `objects`).
+    Object(usize),
 }
 
 /// One object's place at one frame, in f64 (what `inbetween sample` prints).

@@ -22,8 +22,8 @@ use serde_json::{Map, Value, json};
 
 use super::file::{ENGINES, LIGHT_KINDS, PATTERN_KIND_PARAMS, PATTERN_SPACES, STRIPE_AXES};
 use super::load::{
-    DEFAULT_GRAVITY, DEFAULT_JULIA_ITERATIONS, DEFAULT_JULIA_THRESHOLD, DEFAULT_PARTICLE_FRICTION,
-    DEFAULT_PARTICLE_RESTITUTION, DEFAULT_STEP,
+    DEFAULT_GRAVITY, DEFAULT_IK_ITERATIONS, DEFAULT_IK_TOLERANCE, DEFAULT_JULIA_ITERATIONS,
+    DEFAULT_JULIA_THRESHOLD, DEFAULT_PARTICLE_FRICTION, DEFAULT_PARTICLE_RESTITUTION, DEFAULT_STEP,
 };
 use super::reference::{Reference, ReferenceError};
 use super::value::Variables;
@@ -42,6 +42,7 @@ use crate::render::frame::{
 };
 use crate::render::material::Material;
 use crate::scene::caption::{MAX_CAPTION_CHARS, MAX_CAPTION_SIZE};
+use crate::sim::ik::{IkSolver, MAX_ITERATIONS as IK_MAX_ITERATIONS};
 use crate::sim::particles::MAX_PARTICLES;
 use crate::sim::rigid::Integrator;
 use crate::sim::world::MAX_STEP;
@@ -241,6 +242,7 @@ pub fn scene_schema_from(reference: &Reference) -> Value {
             ("objects", array_of(definition("object"), 0)),
             ("captions", array_of(definition("caption"), 0)),
             ("simulation", simulation(&b)),
+            ("ik", array_of(ik(&b), 0)),
         ],
         &["camera"],
     );
@@ -639,6 +641,50 @@ fn simulation(b: &SchemaBuilder) -> Value {
             ),
         ],
         &[],
+    )
+}
+
+/// `[[ik]]` and its `[ik.joints.NAME]` hinges.
+fn ik(b: &SchemaBuilder) -> Value {
+    let joint = b.table(
+        "[ik.joints.NAME]",
+        vec![
+            ("axis", tuple(number(), 3)),
+            ("limits_deg", tuple(number_within(-360.0, 360.0), 2)),
+        ],
+        &["axis"],
+    );
+    b.table(
+        "[[ik]]",
+        vec![
+            ("chain", array_of(string(), 0)),
+            ("end", string()),
+            ("target", definition("vector3")),
+            ("target_object", string()),
+            (
+                "solver",
+                defaulted(
+                    b.names("ik solver", &IkSolver::NAMES),
+                    json!(IkSolver::default().name()),
+                ),
+            ),
+            (
+                "iterations",
+                defaulted(
+                    integer_within(1, IK_MAX_ITERATIONS as u64),
+                    json!(DEFAULT_IK_ITERATIONS),
+                ),
+            ),
+            (
+                "tolerance",
+                defaulted(
+                    json!({ "type": "number", "minimum": 0 }),
+                    json!(DEFAULT_IK_TOLERANCE),
+                ),
+            ),
+            ("joints", map_of(joint)),
+        ],
+        &["chain", "end"],
     )
 }
 

@@ -41,6 +41,7 @@
 pub mod bake;
 pub mod collide;
 pub mod contact;
+pub mod ik;
 pub mod inertia;
 pub mod particles;
 pub mod rapier;

@@ -11,7 +11,9 @@
 //!   neighbouring intervals differ);
 //! - `bspline`: the cumulative cubic B-spline on unit quaternions (Kim, Kim & Shin 1995), C2 and
 //!   approximating;
-//! - `spline`: the C2 interpolating spline of [`super::rotation_spline`].
+//! - `spline`: the C2 interpolating spline of [`super::rotation_spline`];
+//! - `minimal-acceleration`: the interpolating curve of least `∫|α|²` of
+//!   [`super::minimal_acceleration`] (Ramamoorthi & Barr 1997).
 //!
 //! Keys are hemisphere-aligned before any curve is built, so no segment takes the long way round
 //! by accident.
@@ -21,6 +23,7 @@ use thiserror::Error;
 
 use super::euler::{EulerSeq, euler_from_quat, euler_lerp, euler_to_quat};
 use super::key_times::{KeyTimeError, KeyTimes};
+use super::minimal_acceleration::MinimalAccelerationSpline;
 use super::named::named_enum;
 use super::quat::{SlerpArc, align_hemispheres, exp, log, nlerp, slerp_unchecked};
 use super::rotation::{RotationError, matrix_lerp, quat_from_rotation_matrix};
@@ -51,6 +54,9 @@ named_enum! {
         /// The C2 interpolating spline: through every key, continuous angular velocity and
         /// acceleration.
         Spline = "spline",
+        /// Through every key with the least `∫|α|²` (Barr et al. 1992, Ramamoorthi & Barr
+        /// 1997): C2, natural ends, never bending more than `spline`.
+        MinimalAcceleration = "minimal-acceleration",
     }
 }
 
@@ -185,6 +191,7 @@ enum Data {
     /// Per segment, the first control point and the three logs of consecutive controls.
     BSpline(Vec<(DQuat, [DVec3; 3])>),
     Spline(RotationSpline),
+    MinimalAcceleration(MinimalAccelerationSpline),
 }
 
 /// A rotation curve over keys at strictly increasing times. Segment `i` runs from key `i` to key
@@ -499,6 +506,13 @@ impl RotationCurve {
                     Data::Spline(RotationSpline::new(times, &q, EndCondition::Natural)?)
                 }
             }
+            RotationMode::MinimalAcceleration => {
+                if n == 1 {
+                    Data::Step(q)
+                } else {
+                    Data::MinimalAcceleration(MinimalAccelerationSpline::new(times, &q)?)
+                }
+            }
             RotationMode::MatrixLerp | RotationMode::Euler => unreachable!("handled by the caller"),
         })
     }
@@ -562,6 +576,7 @@ impl RotationCurve {
                 kks_eval(*c0, w, u)
             }
             Data::Spline(s) => s.eval(segment, u),
+            Data::MinimalAcceleration(s) => s.eval(segment, u),
         };
         Orientation::Rotation(q)
     }

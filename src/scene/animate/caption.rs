@@ -29,7 +29,11 @@ impl Scene {
             return Ok(Vec::new());
         }
         let now: Instant = self.instant_at(frame)?;
-        let placed = self.place_all(&now, frame)?;
+        let (placed, chains) = if self.ik.is_empty() {
+            (self.place_all(&now, frame)?, Vec::new())
+        } else {
+            self.place_with_ik(&now, frame)?
+        };
         let bodies: Vec<_> = self.bodies.iter().map(|b| b.readout(now.t)).collect();
         let mut out = Vec::with_capacity(self.captions.len());
         for (i, c) in self.captions.iter().enumerate() {
@@ -52,7 +56,9 @@ impl Scene {
                 }
             };
             out.push(Caption {
-                text: c.template.fill(frame, now.t, now.vars(), &bodies),
+                text: c
+                    .template
+                    .fill_with_chains(frame, now.t, now.vars(), &bodies, &chains),
                 at,
                 anchor: c.anchor,
                 size: c.size,

@@ -14,6 +14,7 @@ impl Loader<'_> {
         names: &HashMap<&str, usize>,
         vars: &Variables,
         bodies: &[String],
+        chains: &[String],
         p: &FieldPath,
     ) -> Result<CaptionSpec> {
         if c.text.chars().count() > MAX_CAPTION_CHARS {
@@ -22,7 +23,7 @@ impl Loader<'_> {
                 format!("a caption has at most {MAX_CAPTION_CHARS} characters"),
             ));
         }
-        let template = Template::parse(&c.text, vars.extra(), bodies)
+        let template = Template::parse_with_chains(&c.text, vars.extra(), bodies, chains)
             .map_err(|e| self.error(&p.key("text"), e))?;
         let place = match (&c.object, c.at) {
             (Some(_), Some(_)) => {

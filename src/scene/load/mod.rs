@@ -13,6 +13,7 @@
 mod body;
 mod camera;
 mod caption;
+mod ik;
 mod julia;
 mod light;
 mod material;
@@ -22,6 +23,7 @@ mod shape;
 
 /// The simulation's and the Julia set's defaults, for the JSON Schema.
 pub use body::{DEFAULT_GRAVITY, DEFAULT_STEP};
+pub use ik::{DEFAULT_IK_ITERATIONS, DEFAULT_IK_TOLERANCE};
 pub use julia::{
     DEFAULT_ITERATIONS as DEFAULT_JULIA_ITERATIONS, DEFAULT_THRESHOLD as DEFAULT_JULIA_THRESHOLD,
 };
@@ -356,13 +358,16 @@ impl Loader<'_> {
                 body_names[k] = o.name.clone();
             }
         }
+        // The `[[ik]]` chains' ends in file order, for captions' `{END.ik_residual}`.
+        let chain_ends: Vec<String> = file.ik.iter().map(|k| k.end.clone()).collect();
         let mut captions = Vec::new();
         for (i, c) in file.captions.iter().enumerate() {
             let p = root.key("captions").index(i);
-            captions.push(self.caption(c, &object_names, &vars, &body_names, &p)?);
+            captions.push(self.caption(c, &object_names, &vars, &body_names, &chain_ends, &p)?);
         }
 
         let order = self.evaluation_order(&objects, &file.objects)?;
+        let ik = self.ik_chains(file, &objects, &object_names, &vars, &order)?;
         let r = &file.render;
         let background = self.opt_vec3(
             &r.background,
@@ -398,6 +403,7 @@ impl Loader<'_> {
             captions,
             bodies,
             particles,
+            ik,
         };
         // Julia sets and particles were placeholders until the scene could be sampled: their
         // first frame's.
