@@ -265,13 +265,25 @@ pub(crate) fn solve(
 }
 
 /// The Gauss–Newton matrix `JᵀJ` (banded) and gradient `g = 2 Jᵀ res` of the discretized
-/// objective at `x`, the Jacobian by five-point central differences per segment; pinned unknowns get a unit
-/// row and a zero gradient. Returns the objective.
-fn assemble(problem: &Problem, x: &[f64], h: &mut Banded, g: &mut [f64]) -> f64 {
+/// objective at `x`, the Jacobian by five-point central differences per segment; pinned unknowns
+/// get a unit row and a zero gradient. With `newton`, also half the exact Hessian of the
+/// objective, `JᵀJ + Σ_q res_q ∇²res_q`: the second-order term is the Hessian of the scalar
+/// `res(x₀)·res(x)` per segment, by second differences (central, truncation O(e²)); it only sets Newton's convergence rate, never where it stops.
+/// Returns the objective.
+fn assemble(
+    problem: &Problem,
+    x: &[f64],
+    h: &mut Banded,
+    g: &mut [f64],
+    mut newton: Option<&mut Banded>,
+) -> f64 {
     const R: usize = 3 * QUADRATURE_POINTS;
     let stride = problem.stride();
     let len = problem.segment_len();
     h.clear();
+    if let Some(hn) = newton.as_deref_mut() {
+        hn.clear();
+    }
     g.fill(0.0);
     let mut energy = 0.0;
     let mut res = [0.0; R];
@@ -281,19 +293,27 @@ fn assemble(problem: &Problem, x: &[f64], h: &mut Banded, g: &mut [f64]) -> f64 
     let mut minus2 = [0.0; R];
     let mut jac = vec![[0.0; R]; len];
     let mut local = vec![0.0; len];
+    // `res(x₀)·res(x₀ ± e_j)` and the steps, for the second-order term.
+    let mut f_plus = vec![0.0; len];
+    let mut f_minus = vec![0.0; len];
+    let mut steps = vec![0.0; len];
+    let mut diag = vec![0.0; len];
     for seg in 0..problem.segments() {
         let base = seg * stride;
         local.copy_from_slice(&x[base..base + len]);
         problem.segment_residuals(seg, &local, &mut res);
-        energy += res.iter().map(|v| v * v).sum::<f64>();
+        let f0 = dot(&res, &res);
+        energy += f0;
         for j in 0..len {
             if !problem.is_free(base + j) {
                 jac[j] = [0.0; R];
                 continue;
             }
-            // The five-point stencil: truncation error O(e⁴) ≈ 1e-16, rounding ≈ 1e-12.
+            // The five-point stencil: truncation O(e⁴) and rounding O(ε/e) balance near
+            // e ≈ ε^(1/5) ≈ 7e-4, both about 1e-13 relative. (At e = 1e-4 the rounding, 1e-12,
+            // set a floor near 1e-9 on the scaled gradient, where some keys could not converge.)
             let x0 = local[j];
-            let e = 1e-4 * (1.0 + x0.abs());
+            let e = 5e-4 * (1.0 + x0.abs());
             local[j] = x0 + e;
             problem.segment_residuals(seg, &local, &mut plus);
             local[j] = x0 - e;
@@ -306,6 +326,9 @@ fn assemble(problem: &Problem, x: &[f64], h: &mut Banded, g: &mut [f64]) -> f64 
             for q in 0..R {
                 jac[j][q] = (8.0 * (plus[q] - minus[q]) - (plus2[q] - minus2[q])) / (12.0 * e);
             }
+            steps[j] = e;
+            f_plus[j] = dot(&res, &plus);
+            f_minus[j] = dot(&res, &minus);
         }
         for a in 0..len {
             g[base + a] += 2.0 * dot(&jac[a], &res);
@@ -316,10 +339,45 @@ fn assemble(problem: &Problem, x: &[f64], h: &mut Banded, g: &mut [f64]) -> f64 
                 }
             }
         }
+        let Some(hn) = newton.as_deref_mut() else {
+            continue;
+        };
+        for a in 0..len {
+            diag[a] = (f_plus[a] - 2.0 * f0 + f_minus[a]) / (steps[a] * steps[a]);
+        }
+        for a in 0..len {
+            if !problem.is_free(base + a) {
+                continue;
+            }
+            let ea = steps[a];
+            hn.add_lower(base + a, base + a, dot(&jac[a], &jac[a]) + diag[a]);
+            for b in 0..a {
+                if !problem.is_free(base + b) {
+                    continue;
+                }
+                // The second difference along (e_a, e_b) is e_a² T_aa + 2 e_a e_b T_ab + e_b² T_bb.
+                let eb = steps[b];
+                let (xa, xb) = (local[a], local[b]);
+                local[a] = xa + ea;
+                local[b] = xb + eb;
+                problem.segment_residuals(seg, &local, &mut plus);
+                local[a] = xa - ea;
+                local[b] = xb - eb;
+                problem.segment_residuals(seg, &local, &mut minus);
+                local[a] = xa;
+                local[b] = xb;
+                let along = dot(&res, &plus) + dot(&res, &minus) - 2.0 * f0;
+                let second = (along - ea * ea * diag[a] - eb * eb * diag[b]) / (2.0 * ea * eb);
+                hn.add_lower(base + a, base + b, dot(&jac[a], &jac[b]) + second);
+            }
+        }
     }
     for j in 0..problem.len() {
         if !problem.is_free(j) {
             h.add_lower(j, j, 1.0 - h.diagonal(j));
+            if let Some(hn) = newton.as_deref_mut() {
+                hn.add_lower(j, j, 1.0 - hn.diagonal(j));
+            }
             g[j] = 0.0;
         }
     }
@@ -330,28 +388,48 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Minimizes the discretized objective from `x` by Gauss–Newton with a monotone line search
-/// (halving), so every accepted step lowers the objective.
+/// Gauss–Newton hands over to Newton once an iteration shrinks the scaled gradient by less than
+/// this factor, or its step needed the line search: Gauss–Newton converges only linearly on this
+/// nonzero-residual problem, and where the residual's curvature is large it overshoots and
+/// crawls (a random four-key case took 100 iterations to reach 1e-7).
+const NEWTON_SWITCH_RATE: f64 = 0.3;
+
+/// Minimizes the discretized objective from `x` by Gauss–Newton, then Newton once Gauss–Newton
+/// slows ([`NEWTON_SWITCH_RATE`]), each step with a monotone line search (halving), so every
+/// accepted step lowers the objective. A Newton matrix that is not positive definite, or a
+/// Newton step that does not descend, falls back to the Gauss–Newton step.
 fn gauss_newton(problem: &Problem, x: &mut [f64]) -> SolveReport {
     let n = problem.len();
     let bandwidth = problem.segment_len() - 1;
     let mut hm = Banded::zeros(n, bandwidth);
+    let mut hn = Banded::zeros(n, bandwidth);
     let mut g = vec![0.0; n];
     let mut step = vec![0.0; n];
     let mut trial = vec![0.0; n];
-    let mut energy = assemble(problem, x, &mut hm, &mut g);
+    let mut use_newton = false;
+    let mut energy = assemble(problem, x, &mut hm, &mut g, None);
     let start_energy = energy;
     let mut iterations = 0;
     let floor = problem.energy_floor();
     let mut stationarity = scaled_gradient(&hm, &g, energy, floor);
     while iterations < MAX_ITERATIONS && energy > floor && stationarity > STATIONARITY_TOLERANCE {
-        // δ = −(JᵀJ)⁻¹ Jᵀ res = −H⁻¹ g / 2 with H = JᵀJ here.
-        let mut factor = hm.clone();
-        for (s, gi) in step.iter_mut().zip(&g) {
-            *s = -0.5 * gi;
+        // δ = −(JᵀJ)⁻¹ Jᵀ res = −H⁻¹ g / 2 with H = JᵀJ (+ the second-order term for Newton).
+        let mut solved = false;
+        if use_newton {
+            let mut factor = hn.clone();
+            for (s, gi) in step.iter_mut().zip(&g) {
+                *s = -0.5 * gi;
+            }
+            solved = factor.cholesky_solve(&mut step) && -dot(&g, &step) > 0.0;
         }
-        if !factor.cholesky_solve(&mut step) {
-            break;
+        if !solved {
+            let mut factor = hm.clone();
+            for (s, gi) in step.iter_mut().zip(&g) {
+                *s = -0.5 * gi;
+            }
+            if !factor.cholesky_solve(&mut step) {
+                break;
+            }
         }
         let decrement = -dot(&g, &step);
         if !(decrement > DECREMENT_TOLERANCE * energy) {
@@ -380,8 +458,13 @@ fn gauss_newton(problem: &Problem, x: &mut [f64]) -> SolveReport {
         }
         x.copy_from_slice(&trial);
         iterations += 1;
-        energy = assemble(problem, x, &mut hm, &mut g);
+        let previous = stationarity;
+        energy = assemble(problem, x, &mut hm, &mut g, use_newton.then_some(&mut hn));
         stationarity = scaled_gradient(&hm, &g, energy, floor);
+        if !use_newton && (t < 1.0 || stationarity > NEWTON_SWITCH_RATE * previous) {
+            use_newton = true;
+            energy = assemble(problem, x, &mut hm, &mut g, Some(&mut hn));
+        }
     }
     SolveReport {
         iterations,

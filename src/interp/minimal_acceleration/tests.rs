@@ -202,3 +202,100 @@ fn bad_input_is_an_error() {
         Err(SplineError::BadKey { index: 1 })
     );
 }
+
+/// Keys drawn at random (as `tests/properties.rs` draws them) on which Gauss–Newton alone
+/// crawled: it overshot and oscillated, 100 iterations reached only 1.5e-7 (the first case), and
+/// a Jacobian step of 1e-4 left a rounding floor near 1e-9 on the scaled gradient.
+#[test]
+fn keys_where_gauss_newton_crawled_converge() {
+    let cases: [(&[f64], &[[f64; 4]]); 2] = [
+        (
+            &[
+                0.0,
+                1.8623520293208278,
+                2.1061269353005434,
+                2.323631775222632,
+                2.7140179300959333,
+            ],
+            &[
+                [
+                    -0.7726887392485567,
+                    0.3611171567832083,
+                    0.42268280906470845,
+                    0.3064078233930311,
+                ],
+                [
+                    0.0232148799233744,
+                    0.17178368739615354,
+                    -0.9203116689390592,
+                    -0.35068200140487304,
+                ],
+                [
+                    0.17915464320932267,
+                    -0.7604545403127361,
+                    -0.6008420401216044,
+                    0.16911933288892156,
+                ],
+                [
+                    -0.5719064751638663,
+                    0.05097108789410615,
+                    -0.7973292599279003,
+                    -0.18598651329427066,
+                ],
+                [
+                    -0.20667376916288221,
+                    -0.2655260537573118,
+                    0.8358938647560481,
+                    0.43366267395208696,
+                ],
+            ],
+        ),
+        (
+            &[
+                0.0,
+                1.9326071072467481,
+                2.1802921793937293,
+                2.567532157416677,
+            ],
+            &[
+                [
+                    0.5104899241220896,
+                    -0.410173211076729,
+                    0.11949193771656906,
+                    -0.7462436941814435,
+                ],
+                [
+                    -0.5073477409638598,
+                    0.575355108945186,
+                    -0.07119319259536562,
+                    0.6375706217177987,
+                ],
+                [
+                    -0.8542971354839186,
+                    -0.4114589200775543,
+                    0.17643583475663863,
+                    0.26409914351680874,
+                ],
+                [
+                    0.5466678349307478,
+                    0.3766020452996487,
+                    -0.7355053448184988,
+                    0.13548824846336657,
+                ],
+            ],
+        ),
+    ];
+    for (times, keys) in cases {
+        let keys: Vec<DQuat> = keys
+            .iter()
+            .map(|&[x, y, z, w]| DQuat::from_xyzw(x, y, z, w))
+            .collect();
+        let sol = solve(times, &keys, BUBBLES).unwrap();
+        println!("{:?}", sol.report);
+        assert!(sol.report.stationarity <= STATIONARITY_TOLERANCE);
+        assert!(sol.report.iterations <= 20, "{:?}", sol.report);
+        assert!(sol.report.energy < sol.report.start_energy);
+        // Stationary by an independent measure too.
+        assert!(scaled_fd_gradient(&sol.problem, &sol.x) < 1e-6);
+    }
+}
