@@ -101,7 +101,6 @@ mod packet;
 mod quat;
 
 pub use march::{MAX_OMEGA, REFINE_TOLERANCE, RELAX};
-use march::{March, Next};
 pub use packet::{LANES, Query};
 use quat::{Q4, SliceMap};
 
@@ -406,8 +405,9 @@ impl Julia {
             .unwrap_or(Vec3A::Y)
     }
 
-    /// `ε` at object-space distance `d` from the ray's origin.
-    #[inline(always)]
+    /// `ε` at object-space distance `d` from the ray's origin (the march computes it lane-wise,
+    /// `march.rs`; the tests' dense march here).
+    #[cfg(test)]
     fn epsilon(&self, d: f32) -> f32 {
         self.params.threshold.max(self.half_pixel * d)
     }
@@ -422,14 +422,9 @@ impl Julia {
         t_max: f32,
         cost: &mut Cost,
     ) -> Option<(f32, Vec3A)> {
-        let mut march = March::new(self, ray, t_min, t_max)?;
-        loop {
-            let de = self.estimate(march.point());
-            if let Next::Done(hit) = march.advance(self, de) {
-                cost.steps += march.steps;
-                return hit;
-            }
-        }
+        let [hit] =
+            self.hit_points_packet(&[Some((*ray, t_min, t_max))], std::array::from_mut(cost));
+        hit
     }
 
     /// The surface hit at `(t, p)` found by the tracer: the analytic normal (once per hit) and
@@ -480,7 +475,9 @@ impl Intersect for Julia {
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> bool {
         cost.primitives += 1;
-        self.hit_point(ray, t_min, t_max, cost).is_some()
+        let [blocked] =
+            self.occluded_packet(&[Some((*ray, t_min, t_max))], std::array::from_mut(cost));
+        blocked
     }
 
     /// Distance-estimated ambient occlusion (Hart et al. 1989 used the estimate for shading as

@@ -14,6 +14,7 @@ mod body;
 mod camera;
 mod caption;
 mod cloth;
+mod ik;
 mod julia;
 mod light;
 mod material;
@@ -24,6 +25,7 @@ mod shape;
 /// The simulation's and the Julia set's defaults, for the JSON Schema.
 pub use body::{DEFAULT_GRAVITY, DEFAULT_STEP};
 pub use cloth::ClothDefaults;
+pub use ik::{DEFAULT_IK_ITERATIONS, DEFAULT_IK_TOLERANCE};
 pub use julia::{
     DEFAULT_ITERATIONS as DEFAULT_JULIA_ITERATIONS, DEFAULT_THRESHOLD as DEFAULT_JULIA_THRESHOLD,
 };
@@ -358,13 +360,16 @@ impl Loader<'_> {
                 body_names[k] = o.name.clone();
             }
         }
+        // The `[[ik]]` chains' ends in file order, for captions' `{END.ik_residual}`.
+        let chain_ends: Vec<String> = file.ik.iter().map(|k| k.end.clone()).collect();
         let mut captions = Vec::new();
         for (i, c) in file.captions.iter().enumerate() {
             let p = root.key("captions").index(i);
-            captions.push(self.caption(c, &object_names, &vars, &body_names, &p)?);
+            captions.push(self.caption(c, &object_names, &vars, &body_names, &chain_ends, &p)?);
         }
 
         let order = self.evaluation_order(&objects, &file.objects)?;
+        let ik = self.ik_chains(file, &objects, &object_names, &vars, &order)?;
         let r = &file.render;
         let background = self.opt_vec3(
             &r.background,
@@ -402,6 +407,7 @@ impl Loader<'_> {
             particles,
             cloths: Vec::new(),
             notes: Vec::new(),
+            ik,
         };
         // Cloths are baked once the scene can place their pins (on animated parents).
         self.cloths(file, &mut scene, &cloth_world)?;
