@@ -10,8 +10,8 @@
 //! `R_i exp(φ_i)` with `φ_i` a polynomial of degree 7 in the segment's own rotation-vector chart
 //! ([`problem`]), C2 at the knots by construction; the unknowns are the body angular velocity
 //! and acceleration at every knot plus two interior "bubble" terms per segment. `∫|α|²` by
-//! Gauss–Legendre quadrature is minimized by Gauss–Newton (banded normal equations, monotone
-//! line search) started from the C2 spline of [`super::rotation_spline`], which lies in the same
+//! Gauss–Legendre quadrature is minimized by Gauss–Newton, then Newton once Gauss–Newton slows
+//! (banded normal equations, monotone line search), started from the C2 spline of [`super::rotation_spline`], which lies in the same
 //! space: the result never bends more than the C2 spline, equals it where the keys turn about
 //! one fixed axis (there the cubic is already optimal: α = φ'' along the axis), and is
 //! stationary to the stated tolerance ([`STATIONARITY_TOLERANCE`]). Sampling evaluates one
