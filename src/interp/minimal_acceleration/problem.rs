@@ -20,7 +20,7 @@
 use glam::{DMat3, DVec3};
 
 use crate::interp::rotation_spline::{
-    acceleration_nonlinear_term, right_jacobian, right_jacobian_inverse,
+    GL8, acceleration_nonlinear_term, right_jacobian, right_jacobian_inverse,
 };
 
 /// The most bubble functions per segment (degree 5 + this).
@@ -30,16 +30,6 @@ pub(crate) const COEFFS: usize = 6 + MAX_BUBBLES;
 
 /// 8-point Gauss–Legendre nodes and weights on [0, 1].
 fn gl8_unit() -> [(f64, f64); 8] {
-    const GL8: [(f64, f64); 8] = [
-        (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
-        (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-        (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
-        (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
-        (0.183_434_642_495_649_8, 0.362_683_783_378_362),
-        (0.525_532_409_916_329, 0.313_706_645_877_887_3),
-        (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-        (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
-    ];
     GL8.map(|(x, w)| (0.5 * (x + 1.0), 0.5 * w))
 }
 

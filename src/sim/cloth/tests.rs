@@ -143,16 +143,21 @@ fn sheet(n: u32, stretch: f64) -> Cloth {
     c
 }
 
-#[test]
-fn implicit_euler_at_one_step_per_frame_drapes_stably_over_a_sphere() {
-    let cloth = sheet(25, 1000.0);
-    let colliders = [
+/// The drape's colliders: a ball of radius 0.45 on the floor.
+fn ball_and_floor() -> [Collider; 2] {
+    [
         Collider::Sphere {
             centre: DVec3::new(0.0, 0.45, 0.0),
             radius: 0.45,
         },
         Collider::plane(DVec3::ZERO, DVec3::Y).unwrap(),
-    ];
+    ]
+}
+
+#[test]
+fn implicit_euler_at_one_step_per_frame_drapes_stably_over_a_sphere() {
+    let cloth = sheet(25, 1000.0);
+    let colliders = ball_and_floor();
     let around = Surroundings {
         gravity: G,
         colliders: &colliders,
@@ -421,13 +426,7 @@ fn wind_pushes_a_hanging_sheet_downwind() {
 #[test]
 fn a_draped_sheet_comes_to_rest() {
     let cloth = sheet(25, 1000.0);
-    let colliders = [
-        Collider::Sphere {
-            centre: DVec3::new(0.0, 0.45, 0.0),
-            radius: 0.45,
-        },
-        Collider::plane(DVec3::ZERO, DVec3::Y).unwrap(),
-    ];
+    let colliders = ball_and_floor();
     let around = Surroundings {
         gravity: G,
         colliders: &colliders,
