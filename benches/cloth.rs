@@ -77,11 +77,12 @@ fn main() {
         }
         let baked = baked.unwrap();
         println!(
-            "bake {nx}x{ny} ({} particles, {} springs): {:.3} s per simulated second (median of {runs}, {seconds} s baked; largest CG iteration count {})",
+            "bake {nx}x{ny} ({} particles, {} springs): {:.3} s per simulated second (median of {runs}, {seconds} s baked; largest CG iteration count {}, largest final relative residual {:.1e})",
             cloth.positions.len(),
             cloth.springs.len(),
             median(times).as_secs_f64() / seconds as f64,
-            baked.max_cg_iterations
+            baked.max_cg_iterations,
+            baked.max_cg_residual
         );
         // A deformed frame (1 s: draped over the ball) against the rest pose's tree.
         let rest: Vec<Vec3> = cloth.positions.iter().map(|p| p.as_vec3()).collect();

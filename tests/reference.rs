@@ -352,7 +352,7 @@ fn minimal_acceleration_bends_less_than_the_c2_spline_and_scipy() {
             .acceleration_energy();
         let r = min.report();
         println!(
-            "{name}: ∫|α|² minimal {e:.6e}, C2 natural {e_c2:.6e} (ratio {:.4}), scipy {e_scipy:.6e} (ratio {:.4}); {} Gauss–Newton iterations, stationarity {:.1e}",
+            "{name}: ∫|α|² minimal {e:.6e}, C2 natural {e_c2:.6e} (ratio {:.4}), scipy {e_scipy:.6e} (ratio {:.4}); {} iterations, stationarity {:.1e}",
             e / e_c2,
             e / e_scipy,
             r.iterations,

@@ -325,3 +325,156 @@ fn sample_prints_vertices_only_for_deformable_objects_and_only_as_json() {
     assert_eq!(code, 2);
     assert!(err.contains("--vertices: only with --format json"), "{err}");
 }
+
+/// The smallest signed distance of `points` from the box of `half` half extents at `centre`,
+/// turned by `rotation` (negative inside).
+fn distance_from_box(
+    points: &[[f64; 3]],
+    centre: glam::DVec3,
+    rotation: glam::DQuat,
+    half: glam::DVec3,
+) -> f64 {
+    points
+        .iter()
+        .map(|p| {
+            let local = rotation.inverse() * (glam::DVec3::from_array(*p) - centre);
+            let q = local.abs() - half;
+            if q.max_element() > 0.0 {
+                q.max(glam::DVec3::ZERO).length()
+            } else {
+                q.max_element()
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn a_sheet_dropped_on_a_turned_box_stays_outside_it() {
+    let dir = TempDir::new("cloth-box");
+    let file = dir.write(
+        "box.toml",
+        r#"
+[render]
+frames = [0, 47]
+fps = 24
+[camera]
+position = [0, 2, 4]
+look_at = [0, 0.3, 0]
+[simulation]
+[[objects]]
+name = "floor"
+shape = { plane = { normal = [0.0, 1.0, 0.0] } }
+collider = true
+[[objects]]
+name = "crate"
+shape = { box = { half_size = [0.35, 0.3, 0.25] } }
+translate = [0.0, 0.3, 0.0]
+rotate = { axis_deg = [0.0, 1.0, 0.0], angle_deg = 30.0 }
+collider = true
+[[objects]]
+name = "sheet"
+shape = { cloth = { size = [1.4, 1.4], resolution = [21, 21] } }
+translate = [0.0, 1.0, 0.0]
+rotate = { axis_deg = [1.0, 0.0, 0.0], angle_deg = -90.0 }
+[objects.cloth]
+stretch = 1000.0
+thickness = 0.01
+"#,
+    );
+    let frames: Vec<String> = (0..48).map(|f| f.to_string()).collect();
+    let all = sampled_vertices(&file, "sheet", &frames.join(","));
+    let rotation = glam::DQuat::from_axis_angle(glam::DVec3::Y, 30f64.to_radians());
+    let (centre, half) = (
+        glam::DVec3::new(0.0, 0.3, 0.0),
+        glam::DVec3::new(0.35, 0.3, 0.25),
+    );
+    let thickness = 0.01;
+    let mut lowest_top = f64::INFINITY;
+    for (frame, v) in all.iter().enumerate() {
+        // No vertex nearer the box than the thickness, by more than 1 % of it.
+        let d = distance_from_box(v, centre, rotation, half);
+        assert!(
+            d >= 0.99 * thickness,
+            "frame {frame}: a vertex {d} m from the box"
+        );
+        for p in v {
+            assert!(
+                p[1] >= 0.99 * thickness,
+                "frame {frame}: {p:?} below the floor"
+            );
+        }
+        lowest_top = lowest_top.min(v[10 + 21 * 10][1]);
+    }
+    // And the box did hold the sheet: its middle rests on the top face.
+    assert!(
+        (lowest_top - (0.6 + thickness)).abs() < 0.02,
+        "{lowest_top}"
+    );
+}
+
+#[test]
+fn a_thrown_ball_body_pushes_through_a_hanging_curtain_without_cutting_it() {
+    let dir = TempDir::new("cloth-ball");
+    let file = dir.write(
+        "ball.toml",
+        r#"
+[render]
+frames = [0, 23]
+fps = 24
+[camera]
+position = [3, 1, 3]
+look_at = [0, 1, 0]
+[simulation]
+gravity = [0.0, 0.0, 0.0]
+[[objects]]
+name = "curtain"
+shape = { cloth = { size = [1.2, 1.2], resolution = [17, 17], pinned = ["top"] } }
+translate = [0.0, 1.0, 0.0]
+[objects.cloth]
+stretch = 800.0
+thickness = 0.01
+[[objects]]
+name = "ball"
+shape = { sphere = { radius = 0.2 } }
+translate = [0.0, 1.0, -1.0]
+[objects.body]
+mass = 5.0
+velocity = [0.0, 0.0, 2.0]
+"#,
+    );
+    let (code, out, err) = go(
+        "sample --format json --object ball --frames 0-23",
+        &[s(&file)],
+    );
+    assert_eq!(code, 0, "{err}");
+    let rows: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let centres: Vec<glam::DVec3> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let t = r["position"].as_array().expect("a position");
+            glam::DVec3::new(
+                t[0].as_f64().unwrap(),
+                t[1].as_f64().unwrap(),
+                t[2].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let frames: Vec<String> = (0..24).map(|f| f.to_string()).collect();
+    let all = sampled_vertices(&file, "curtain", &frames.join(","));
+    let mut pushed: f64 = 0.0;
+    for (frame, (v, c)) in all.iter().zip(&centres).enumerate() {
+        for p in v {
+            let d = glam::DVec3::from_array(*p).distance(*c) - 0.2;
+            assert!(
+                d >= 0.99 * 0.01 - 1e-9,
+                "frame {frame}: a vertex {d} m from the ball"
+            );
+            pushed = pushed.max(p[2]);
+        }
+    }
+    // The ball reached the curtain and carried it along.
+    assert!(centres[23].z > 0.3, "{:?}", centres[23]);
+    assert!(pushed > 0.2, "{pushed}");
+}
