@@ -162,8 +162,8 @@ impl Pcg {
     }
 }
 
-/// `r = b − A x`: on prescribed directions, what the constraint had to
-/// add (Baraff & Witkin's constraint force, times the step).
+/// `r = b − A x`: on prescribed directions, minus what the constraint had to add (Baraff &
+/// Witkin's constraint force times the step is `A x − b` there).
 pub fn residual(a: &BlockMatrix, b: &[DVec3], x: &[DVec3], r: &mut [DVec3]) {
     a.mul(x, r);
     for (ri, bi) in r.iter_mut().zip(b) {
