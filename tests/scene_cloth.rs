@@ -478,3 +478,27 @@ velocity = [0.0, 0.0, 2.0]
     assert!(centres[23].z > 0.3, "{:?}", centres[23]);
     assert!(pushed > 0.2, "{pushed}");
 }
+
+#[test]
+fn a_solve_that_stops_at_its_iteration_limit_is_reported() {
+    let dir = TempDir::new("cloth-stiff");
+    // Springs far stiffer than the particles are heavy: the conjugate gradient cannot reach its
+    // tolerance within its iteration limit.
+    let stiff = dir.write(
+        "stiff.toml",
+        &format!("[render]\nframes = [0, 2]\n{CLOTH}")
+            .replace("resolution = [8, 8]", "resolution = [30, 30]")
+            .replace("stretch = 500.0", "stretch = 1.0e7\nmass_per_area = 0.001"),
+    );
+    let (code, out, err) = go("check", &[s(&stiff)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("conjugate gradient stopped at its limit of 2000 iterations"),
+        "{out}"
+    );
+    // A cloth that converges says nothing of it.
+    let fine = dir.write("fine.toml", &format!("[render]\nframes = [0, 2]\n{CLOTH}"));
+    let (code, out, err) = go("check", &[s(&fine)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("conjugate gradient"), "{out}");
+}

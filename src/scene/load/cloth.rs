@@ -261,6 +261,16 @@ impl Loader<'_> {
             obstacles: &world.obstacles,
         };
         let baked = bake(&cloth, around, schedule).map_err(map)?;
+        if baked.max_cg_iterations >= crate::sim::cloth::MAX_CG_ITERATIONS {
+            scene.notes.push(format!(
+                "{kind} \"{name}\": the implicit step's conjugate gradient stopped at its limit of \
+                 {} iterations short of its tolerance {:.0e} (worst relative residual {:.1e}): \
+                 the bake is less accurate than asked; fewer particles or softer springs converge",
+                crate::sim::cloth::MAX_CG_ITERATIONS,
+                crate::sim::cloth::CG_TOLERANCE,
+                baked.max_cg_residual
+            ));
+        }
         if cloth.integrator == ClothIntegrator::SymplecticEuler {
             scene.notes.push(format!(
                 "{kind} \"{name}\": symplectic Euler takes {} substeps of {:.3e} s per step of \
