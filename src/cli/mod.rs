@@ -58,7 +58,7 @@ pub enum Command {
     Sheet(sheet::SheetArgs),
     /// Validate a scene and print a summary (frames, time range, objects, lights).
     Check(check::CheckPlan),
-    /// One revolution of a model (OBJ), framed and lit automatically, as a movie.
+    /// One revolution of a model (OBJ, STL or PLY), framed and lit automatically, as a movie.
     ///
     /// The model is scaled to fit, stands on a ground plane that catches its shadow, and turns
     /// once about the vertical with no repeated frame at the loop, lit by a key, a fill and a

@@ -38,7 +38,7 @@ pub struct TurntablePlan {
 /// `inbetween turntable`'s flags.
 #[derive(Debug, clap::Args)]
 pub struct TurntableArgs {
-    /// The model (.obj).
+    /// The model (.obj, .stl or .ply).
     pub model: PathBuf,
     /// Frames in the revolution.
     #[arg(long, default_value_t = Turntable::default().frames)]
@@ -127,8 +127,10 @@ pub fn turntable(
     out: &mut dyn Write,
     cancel: &AtomicBool,
 ) -> Result<(), CliError> {
-    let mesh = Mesh::from_obj(&plan.model, plan.turntable.smooth)
-        .map_err(|e| CliError::Usage(format!("{e}")))?;
+    // Its notes are the scene's too: `render` prints them when it loads the scene.
+    let mesh = Mesh::from_file(&plan.model, plan.turntable.smooth)
+        .map_err(|e| CliError::Usage(format!("{e}")))?
+        .mesh;
     let bounds = ModelBounds::of_mesh(&mesh).ok_or_else(|| {
         CliError::Usage(format!(
             "{}: the model has no finite vertices",

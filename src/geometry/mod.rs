@@ -7,6 +7,7 @@ pub mod instance;
 pub mod intersect;
 pub mod julia;
 pub mod mesh;
+pub mod ply;
 pub mod ray;
 pub mod shape;
 pub mod shapes;

@@ -34,13 +34,17 @@ use super::intersect::{Aabb, SurfaceHit};
 
 /// Meshes whose vertices move per frame (cloth, ropes), refit or rebuilt.
 pub mod deform;
+mod file;
 mod obj;
+mod ply;
+mod stl;
 /// The CWBVH walk, shared with the sphere sets' BLAS ([`super::spheres`]).
 pub(in crate::geometry) mod traverse;
 /// Tubes round polylines (ropes).
 pub mod tube;
 
-pub use obj::MAX_OBJ_BYTES;
+pub use file::{LoadedMesh, MAX_OBJ_BYTES, MeshFormat};
+pub use stl::StlError;
 
 /// The largest coordinate magnitude a mesh vertex may have. Beyond it the products in the
 /// triangle test could overflow `f32`. (Ray origins should stay within `1e18` for the same reason;
@@ -83,6 +87,24 @@ pub enum MeshError {
         #[source]
         source: tobj::LoadError,
     },
+    #[error("cannot parse STL file {}: {source}", path.display())]
+    Stl {
+        path: PathBuf,
+        #[source]
+        source: StlError,
+    },
+    #[error("cannot parse PLY file {}: {source}", path.display())]
+    Ply {
+        path: PathBuf,
+        #[source]
+        source: crate::geometry::ply::PlyError,
+    },
+    #[error(
+        "mesh file {}: unknown extension (expected {})",
+        path.display(),
+        MeshFormat::EXTENSIONS
+    )]
+    Extension { path: PathBuf },
     /// A file parsed but its mesh is invalid (the inner error says how).
     #[error("mesh file {}: {source}", path.display())]
     InFile {

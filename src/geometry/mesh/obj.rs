@@ -1,15 +1,12 @@
 //! Wavefront OBJ files to meshes, through tobj ([`Mesh::from_obj`]): the size limit, the
 //! merging of objects and their attributes, and parse errors with their line numbers.
 
-use std::io::Read;
 use std::path::Path;
 
 use glam::{Vec2, Vec3};
 
+use super::file::read_limited;
 use super::{Mesh, MeshError, vertex_normals};
-
-/// The largest OBJ file [`Mesh::from_obj`] reads, in bytes (1 GiB: tens of millions of triangles).
-pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 
 impl Mesh {
     /// Loads a Wavefront OBJ file with tobj: polygons are triangulated (as fans), points and
@@ -21,7 +18,7 @@ impl Mesh {
     /// others have them, gets `(0, 0)`.
     ///
     /// Errors, each naming the path: the file cannot be read or is larger than
-    /// [`MAX_OBJ_BYTES`]; a line does not parse (with its line number); a face refers to a
+    /// [`MAX_OBJ_BYTES`](super::MAX_OBJ_BYTES); a line does not parse (with its line number); a face refers to a
     /// missing vertex; the mesh is invalid as in [`Mesh::from_triangles`] (for instance it has no
     /// faces).
     ///
@@ -130,34 +127,6 @@ fn indices_in_range(indices: &[[u32; 3]], vertex_count: usize) -> Vec<[u32; 3]> 
         .copied()
         .filter(|t| t.iter().all(|&i| (i as usize) < vertex_count))
         .collect()
-}
-
-fn read_limited(path: &Path) -> Result<Vec<u8>, MeshError> {
-    let read_error = |source| MeshError::Read {
-        path: path.to_owned(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(read_error)?;
-    let size = file.metadata().map_err(read_error)?.len();
-    if size > MAX_OBJ_BYTES {
-        return Err(MeshError::TooLarge {
-            path: path.to_owned(),
-            size,
-            limit: MAX_OBJ_BYTES,
-        });
-    }
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(MAX_OBJ_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(read_error)?;
-    if bytes.len() as u64 > MAX_OBJ_BYTES {
-        return Err(MeshError::TooLarge {
-            path: path.to_owned(),
-            size: bytes.len() as u64,
-            limit: MAX_OBJ_BYTES,
-        });
-    }
-    Ok(bytes)
 }
 
 /// Whether tobj reports this error on the line it stopped at (out-of-range face indices are

@@ -13,7 +13,11 @@ use super::{Mesh, MeshError};
 use crate::geometry::intersect::{Cost, Intersect};
 use crate::geometry::ray::Ray;
 
+mod files;
+mod fuzz;
 mod obj;
+mod ply;
+mod stl;
 mod traverse;
 
 // ---------------------------------------------------------------- generators

@@ -303,6 +303,7 @@ impl Loader<'_> {
         }
         let mut shapes: Vec<Shape> = Vec::new();
         let mut meshes: BTreeMap<(PathBuf, bool), Arc<Mesh>> = BTreeMap::new();
+        let mut notes = Vec::new();
         let mut default_material: Option<u32> = None;
         let mut julia = Vec::new();
         let mut objects = Vec::with_capacity(file.objects.len());
@@ -316,7 +317,7 @@ impl Loader<'_> {
                     Some((shapes.len() - 1) as u32)
                 }
                 Some(s) => {
-                    shapes.push(self.shape(s, &p.key("shape"), &mut meshes)?);
+                    shapes.push(self.shape(s, &p.key("shape"), &mut meshes, &mut notes)?);
                     Some((shapes.len() - 1) as u32)
                 }
                 None => None,
@@ -406,7 +407,7 @@ impl Loader<'_> {
             bodies,
             particles,
             cloths: Vec::new(),
-            notes: Vec::new(),
+            notes,
             ik,
         };
         // Cloths are baked once the scene can place their pins (on animated parents).

@@ -1,5 +1,6 @@
 //! Shapes of the scene file, checked and built once: analytic shapes with positive sizes, meshes
-//! loaded relative to the scene file (each file read once, shared by every object using it),
+//! (OBJ, STL or PLY by extension) loaded relative to the scene file (each file read once, shared
+//! by every object using it; what the mesh loader notes becomes the scene's notes),
 //! point clouds (CSV or PLY, relative to the scene file) and the placeholders of particle
 //! systems (their spheres come from the bake, per frame).
 
@@ -12,6 +13,7 @@ impl Loader<'_> {
         s: &ShapeFile,
         p: &FieldPath,
         meshes: &mut BTreeMap<(PathBuf, bool), Arc<Mesh>>,
+        notes: &mut Vec<String>,
     ) -> Result<Shape> {
         let p = p.key(s.kind());
         let finite = |v: f64, field: &str| -> Result<f32> {
@@ -134,10 +136,10 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                let mesh = Arc::new(
-                    Mesh::from_obj(&full, smooth)
-                        .map_err(|e| self.error(&p.key("path"), e.to_string()))?,
-                );
+                let loaded = Mesh::from_file(&full, smooth)
+                    .map_err(|e| self.error(&p.key("path"), e.to_string()))?;
+                notes.extend(loaded.notes);
+                let mesh = Arc::new(loaded.mesh);
                 meshes.insert(cache_key, mesh.clone());
                 Shape::Mesh(mesh)
             }
