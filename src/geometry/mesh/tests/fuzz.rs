@@ -112,13 +112,13 @@ fn the_seeds_are_valid() {
     }
 }
 
-/// The parse time of a 1,000,000-triangle binary STL and binary PLY (a 708 × 708 grid of
-/// quads, 501,264 vertices), and of their ASCII forms; median of 5, parse only (the BVH build
+/// The parse time of a 1,000,000-triangle binary STL and binary PLY (a grid of 709 × 709
+/// vertices, 502,681 of them), and of their ASCII forms; median of 5, parse only (the BVH build
 /// is measured in `traverse`).
 #[test]
 #[ignore = "a measurement: cargo test --release --lib parse_time_of_a_million_triangles -- --ignored --nocapture"]
 fn parse_time_of_a_million_triangles() {
-    let side = 708u32;
+    let side = 709u32;
     let positions: Vec<glam::Vec3> = (0..side * side)
         .map(|i| {
             glam::Vec3::new(
