@@ -1,6 +1,6 @@
 //! Tests of the sphere sets: the BVH walk against a brute-force loop over the same spheres with
 //! [`Sphere`]'s own test, the leaf-order permutation, validation, and the cloud files (CSV with
-//! header and comments, ASCII and binary PLY, errors naming the line).
+//! header and comments, ASCII and binary PLY of both byte orders, errors naming the line).
 
 use std::io::Write;
 
@@ -289,4 +289,28 @@ fn sphere_set_build_time() {
             bytes as f64 / 1e6
         );
     }
+}
+
+/// Big-endian PLY clouds, through the shared reader: a face element before the vertices is
+/// skipped, and the radius comes from `scale`.
+#[test]
+fn ply_big_endian_with_an_element_before_the_vertices() {
+    let mut bin = b"ply\nformat binary_big_endian 1.0\nelement face 1\n\
+property list uchar int vertex_indices\nelement vertex 2\nproperty double x\nproperty float y\n\
+property float z\nproperty float scale\nend_header\n"
+        .to_vec();
+    bin.push(3);
+    for i in [0i32, 1, 0] {
+        bin.extend_from_slice(&i.to_be_bytes());
+    }
+    for k in 0..2 {
+        bin.extend_from_slice(&(k as f64 + 0.5).to_be_bytes());
+        bin.extend_from_slice(&(-2.0f32).to_be_bytes());
+        bin.extend_from_slice(&(3.0f32 * k as f32).to_be_bytes());
+        bin.extend_from_slice(&(0.25f32).to_be_bytes());
+    }
+    let set = SphereSet::from_file(&temp_file("be.ply", &bin), None).unwrap();
+    let mut xs: Vec<[f32; 4]> = set.spheres().iter().map(|s| s.to_array()).collect();
+    xs.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    assert_eq!(xs, [[0.5, -2.0, 0.0, 0.25], [1.5, -2.0, 3.0, 0.25]]);
 }
