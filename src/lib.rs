@@ -45,6 +45,7 @@
 pub mod cli;
 pub mod geometry;
 pub mod golden;
+pub mod import;
 pub mod interp;
 pub mod output;
 pub mod pipeline;

@@ -34,7 +34,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["interp", "geometry", "sim"],
     &["render"],
-    &["scene", "output"],
+    &["scene", "output", "import"],
     &["pipeline"],
     &["golden"],
     &["cli"],
