@@ -134,6 +134,10 @@ fn scene_probes() -> Vec<(&'static str, String)> {
             format!("{CAMERA}[[ik]]\nchain = []\nend = \"a\"\nzzz_unknown = 1\n"),
         ),
         (
+            "[[imports]]",
+            format!("{CAMERA}[[imports]]\npath = \"x.bvh\"\nname = \"a\"\nzzz_unknown = 1\n"),
+        ),
+        (
             "[ik.joints.NAME]",
             format!(
                 "{CAMERA}[[ik]]\nchain = []\nend = \"a\"\n[ik.joints.a]\naxis = [0, 0, 1]\nzzz_unknown = 1\n"
@@ -372,6 +376,14 @@ fn constants() -> BTreeMap<&'static str, Vec<f64>> {
         ("MAX_KEY_TIME", vec![MAX_KEY_TIME]),
         ("MAX_STEP", vec![inbetween::sim::world::MAX_STEP]),
         ("MAX_JOINTS", vec![inbetween::sim::ik::MAX_JOINTS as f64]),
+        (
+            "MAX_BVH_BYTES",
+            vec![inbetween::import::bvh::MAX_BVH_BYTES as f64],
+        ),
+        (
+            "MAX_BVH_JOINTS",
+            vec![inbetween::import::bvh::MAX_BVH_JOINTS as f64],
+        ),
         (
             "MAX_ITERATIONS",
             vec![inbetween::sim::ik::MAX_ITERATIONS as f64],

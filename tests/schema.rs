@@ -462,6 +462,7 @@ fn scene_contexts() -> Vec<(&'static str, Vec<String>)> {
         ),
         ("anchor", vec!["/definitions/caption/properties/anchor"]),
         ("[[ik]]", vec!["/properties/ik/items"]),
+        ("[[imports]]", vec!["/properties/imports/items"]),
         (
             "[ik.joints.NAME]",
             vec!["/properties/ik/items/properties/joints/additionalProperties"],

@@ -29,7 +29,7 @@ use crate::interp::euler::Axis;
 /// The largest BVH file read, in bytes (256 MiB).
 pub const MAX_BVH_BYTES: u64 = 256 << 20;
 /// The most joints (and End Sites) in one hierarchy.
-pub const MAX_JOINTS: usize = 4096;
+pub const MAX_BVH_JOINTS: usize = 4096;
 /// The most channels of one joint.
 pub const MAX_JOINT_CHANNELS: usize = 64;
 
@@ -144,7 +144,7 @@ pub enum BvhErrorKind {
     ChannelCount { declared: usize, listed: usize },
     #[error("a joint has at most {MAX_JOINT_CHANNELS} channels, not {0}")]
     TooManyChannels(usize),
-    #[error("more than {MAX_JOINTS} joints")]
+    #[error("more than {MAX_BVH_JOINTS} joints")]
     TooManyJoints,
     #[error("a joint has two End Sites")]
     TwoEndSites,
@@ -372,7 +372,7 @@ pub fn parse(text: &str) -> Result<Bvh, ParseError> {
                     };
                     return Err(expected(line, want, Some(word)));
                 }
-                if joints.len() >= MAX_JOINTS {
+                if joints.len() >= MAX_BVH_JOINTS {
                     return Err(err(line, BvhErrorKind::TooManyJoints));
                 }
                 let name = w.words_before_brace().join(" ");

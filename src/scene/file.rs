@@ -73,6 +73,36 @@ pub struct SceneFile {
     /// Inverse kinematics: chains of objects whose rotations are solved per frame.
     #[serde(default)]
     pub ik: Vec<IkFile>,
+    /// Other tools' files (BVH motion capture) turned into objects at load.
+    #[serde(default)]
+    pub imports: Vec<ImportFile>,
+}
+
+/// `[[imports]]`: a BVH motion-capture file turned into objects (one empty per joint and End
+/// Site, named `NAME/joint`, with keyframe tracks; bones drawn with `skeleton = true`), as
+/// `crate::scene::import` describes.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImportFile {
+    /// The file, relative to the scene file's folder (`.bvh`).
+    pub path: String,
+    /// The prefix of the imported objects' names: `"walker"` gives `"walker/Hips"`.
+    pub name: String,
+    /// The rotation mode between mocap frames (default `"slerp"`; `"euler"` interpolates the
+    /// raw channel angles).
+    pub interpolate: Option<String>,
+    /// Lengths times this factor (default 1; 0.01 for files in centimetres).
+    pub scale: Option<f64>,
+    /// The scene time of the file's first frame, seconds (default 0).
+    pub start: Option<f64>,
+    /// Playback speed (default 1; 0.5 plays at half speed).
+    pub speed: Option<f64>,
+    /// Draw a cone from each joint to each child (default `false`).
+    pub skeleton: Option<bool>,
+    /// The bones' material (default `"stick-figure"`, shipped unless the scene defines it).
+    pub material: Option<String>,
+    /// An object that carries the imported roots (default: the world).
+    pub parent: Option<String>,
 }
 
 /// `[[ik]]`: a chain of objects (root first, each the parent of the next) whose rotations are

@@ -41,6 +41,7 @@ pub mod animate;
 pub mod caption;
 pub mod diagnostic;
 pub mod file;
+pub mod import;
 pub mod load;
 pub mod reference;
 pub mod schema;

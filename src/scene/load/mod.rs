@@ -100,6 +100,10 @@ impl Scene {
                 improve_serde_message(e.message()),
             )))
         })?;
+        if file.imports.is_empty() {
+            return loader.compile(&file);
+        }
+        let file = loader.with_imports(file)?;
         loader.compile(&file)
     }
 }
@@ -144,6 +148,31 @@ fn value_path(base: &FieldPath, e: &ValueError) -> FieldPath {
 }
 
 impl Loader<'_> {
+    /// The file with its `[[imports]]` turned into objects (after the file's own) and the
+    /// shipped materials they use (unless the file defines one of that name).
+    fn with_imports(&self, mut file: SceneFile) -> Result<SceneFile> {
+        let dir = self.file.parent().unwrap_or(Path::new("."));
+        for (i, imp) in file.imports.clone().iter().enumerate() {
+            let imported = super::import::expand(imp, dir).map_err(|e| {
+                self.error(
+                    &FieldPath::root().key("imports").index(i).key(e.key()),
+                    e.to_string(),
+                )
+            })?;
+            for (name, m) in imported.materials {
+                file.materials.entry(name).or_insert(m);
+            }
+            if file.objects.len() + imported.objects.len() > MAX_OBJECTS {
+                return Err(self.error(
+                    &FieldPath::root().key("imports").index(i),
+                    format!("the imports make more than {MAX_OBJECTS} objects"),
+                ));
+            }
+            file.objects.extend(imported.objects);
+        }
+        Ok(file)
+    }
+
     pub(super) fn error(&self, path: &FieldPath, message: impl Into<String>) -> SceneError {
         SceneError::Invalid(Box::new(Diagnostic::new(
             self.file,

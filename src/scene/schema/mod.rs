@@ -245,6 +245,7 @@ pub fn scene_schema_from(reference: &Reference) -> Value {
             ("captions", array_of(definition("caption"), 0)),
             ("simulation", simulation(&b)),
             ("ik", array_of(ik(&b), 0)),
+            ("imports", array_of(imports(&b), 0)),
         ],
         &["camera"],
     );
@@ -688,6 +689,34 @@ fn ik(b: &SchemaBuilder) -> Value {
             ("joints", map_of(joint)),
         ],
         &["chain", "end"],
+    )
+}
+
+/// `[[imports]]`.
+fn imports(b: &SchemaBuilder) -> Value {
+    b.table(
+        "[[imports]]",
+        vec![
+            ("path", string()),
+            ("name", string()),
+            (
+                "interpolate",
+                defaulted(
+                    b.names("rotation interpolate", &RotationMode::NAMES),
+                    json!(crate::scene::import::DEFAULT_INTERPOLATE.name()),
+                ),
+            ),
+            ("scale", defaulted(number(), json!(1))),
+            ("start", defaulted(number(), json!(0))),
+            ("speed", defaulted(number(), json!(1))),
+            ("skeleton", defaulted(boolean(), json!(false))),
+            (
+                "material",
+                defaulted(string(), json!(crate::scene::import::STICK_FIGURE)),
+            ),
+            ("parent", string()),
+        ],
+        &["path", "name"],
     )
 }
 
