@@ -2,7 +2,8 @@
 //! `world_from_object` (a `Zrotation Xrotation Yrotation` frame of (90, 0, 0) turns +X to +Y,
 //! position channels move the root, End Sites sit at their offset), slerp by default and the
 //! raw channels lerped with `interpolate = "euler"`, bones drawn with `skeleton = true`, and a
-//! bad BVH is exit code 2 naming the BVH's line.
+//! bad BVH is exit code 2 naming the BVH's line; `inbetween import --save-scene` writes the
+//! scene `[[imports]]` makes.
 
 mod common;
 
@@ -146,4 +147,67 @@ fn skeleton_bones_and_bad_files() {
     let (code, _, err) = go("check", &[s(&path)]);
     assert_eq!(code, 2);
     assert!(err.contains("speed"), "{err}");
+}
+
+/// `inbetween import FILE --save-scene`: the saved scene loads and renders, and with its
+/// imported tables replaced by the `[[imports]]` table of the same options it renders the same
+/// pixels. A file that is not a BVH, or a bad one, is exit code 2.
+#[test]
+fn import_saves_the_scene_that_imports_make() {
+    let dir = TempDir::new("import-save");
+    let bvh = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/mocap_walk.bvh"),
+    )
+    .unwrap();
+    let file = dir.write("walk.bvh", &bvh);
+    let saved = dir.join("saved.toml");
+    let (code, out, err) = go(
+        "import --scale 0.01 --speed 0.5 --skeleton --interpolate euler --name walker",
+        &[s(&file), "--save-scene", s(&saved)],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("17 joints, 40 frames"), "{out}");
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(text.contains("name = \"walker/Hips\""), "{text}");
+    assert!(text.contains("name = \"walker/LeftLeg/bone\""), "{text}");
+    let (head, _) = text.split_once("# ---- imported ----").expect("the marker");
+    let with_imports = dir.write(
+        "imports.toml",
+        &format!(
+            "{head}[[imports]]\npath = \"walk.bvh\"\nname = \"walker\"\nscale = 0.01\n\
+             speed = 0.5\nskeleton = true\ninterpolate = \"euler\"\n"
+        ),
+    );
+    let render = |scene: &std::path::Path, out: &str| {
+        let out = dir.join(out);
+        let (code, _, err) = go(
+            "render --frames 41 --resolution 160x90 --samples 1 --out",
+            &[s(&out), s(scene)],
+        );
+        assert_eq!(code, 0, "{err}");
+    };
+    render(&saved, "a");
+    render(&with_imports, "b");
+    // Every pixel equal (the files differ in their metadata: the scene's path and hash).
+    let (code, _, err) = go(
+        "compare",
+        &[
+            s(&dir.join("a/frame_0041.png")),
+            s(&dir.join("b/frame_0041.png")),
+            "--fail",
+            "0",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+
+    // Not a BVH; a broken one.
+    let obj = dir.write("m.obj", "v 0 0 0\n");
+    let (code, _, err) = go("import", &[s(&obj), "--save-scene", s(&dir.join("x.toml"))]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains(".bvh"), "{err}");
+    let bad = dir.write("bad.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n");
+    let (code, _, err) = go("import", &[s(&bad), "--save-scene", s(&dir.join("y.toml"))]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("bad.bvh"), "{err}");
+    assert!(!dir.join("y.toml").exists());
 }

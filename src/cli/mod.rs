@@ -16,6 +16,7 @@ pub mod check;
 pub mod compare;
 pub mod docs;
 pub mod golden;
+pub mod import;
 pub mod interp;
 pub mod plot;
 pub mod render;
@@ -78,6 +79,12 @@ pub enum Command {
     /// or infinite, or the sizes or channels differ. Exit codes: 0 pass (warnings allowed),
     /// 1 failure (a missing golden included), 2 bad usage or an unreadable file.
     Compare(compare::CompareArgs),
+    /// Write the scene an [[imports]] table of FILE would make, expanded for editing.
+    ///
+    /// FILE is a BVH motion capture (.bvh). The scene gets a camera that frames every joint
+    /// over every frame, two lights and a floor, then the imported objects (one per joint and
+    /// End Site, with a key per mocap frame) and, with --skeleton, the bones.
+    Import(import::ImportPlan),
     /// Print the samples of a rotation track, for one or more interpolation modes.
     ///
     /// Without --key, the lecture's example: identity at t = 0 to 120° about (1, 1, 1) at t = 4.
@@ -120,6 +127,7 @@ impl Command {
                 let plan = a.plan()?;
                 buffered(out, |w| compare::compare(&plan, w))
             }
+            Command::Import(plan) => import::import(&plan, out),
             Command::Interp(a) => interp(&a.plan()?, out),
             Command::Completions(a) => docs::completions(&a, out),
             Command::Man => buffered(out, docs::man),
