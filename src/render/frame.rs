@@ -160,6 +160,13 @@ pub struct RenderSettings {
     /// the film's alpha is then the geometry's coverage, for compositing) instead of showing the
     /// background (alpha 1). Either way the film is premultiplied by alpha, as EXR expects.
     pub transparent_background: bool,
+    /// Whether patterns are averaged over each sample's footprint (ray differentials, see
+    /// `differential.rs` and `pattern_filter.rs`); `false` point-samples them, as every render
+    /// did before filtering. Library-only: scenes always filter.
+    pub filter_patterns: bool,
+    /// Trace only the rows `[first, end)`, leaving the others zero: a band measured alone.
+    /// Library-only; `None` traces every row.
+    pub rows: Option<[u32; 2]>,
 }
 
 impl Default for RenderSettings {
@@ -177,6 +184,8 @@ impl Default for RenderSettings {
             ambient_occlusion: None,
             aovs: Aovs::default(),
             transparent_background: false,
+            filter_patterns: true,
+            rows: None,
         }
     }
 }
@@ -204,6 +213,8 @@ pub enum RenderError {
     BadSamples(u32),
     #[error("max_depth must be at most {max}, found {0}", max = MAX_DEPTH)]
     BadDepth(u32),
+    #[error("the rows [{first}, {end}) are not a band of the {height} rows")]
+    BadRows { first: u32, end: u32, height: u32 },
     #[error("instance {instance} names shape {shape}, but there are {count} shapes")]
     UnknownShape {
         instance: usize,
@@ -240,6 +251,7 @@ impl RenderError {
             RenderError::BadDepth(_) => Some(SettingsField::MaxDepth),
             RenderError::BadFilter => Some(SettingsField::Filter),
             RenderError::BadAmbientOcclusion { .. } => Some(SettingsField::AmbientOcclusion),
+            RenderError::BadRows { .. } => Some(SettingsField::Resolution),
             RenderError::UnknownShape { .. }
             | RenderError::UnknownMaterial { .. }
             | RenderError::Cancelled => None,
@@ -265,6 +277,15 @@ impl RenderSettings {
         }
         if self.max_depth > MAX_DEPTH {
             return Err(RenderError::BadDepth(self.max_depth));
+        }
+        if let Some([first, end]) = self.rows
+            && !(first < end && end <= self.height)
+        {
+            return Err(RenderError::BadRows {
+                first,
+                end,
+                height: self.height,
+            });
         }
         if let Filter::Tent { radius } = self.filter
             && !(radius > 0.0 && radius.is_finite())

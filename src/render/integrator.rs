@@ -11,10 +11,12 @@
 
 use glam::{Vec2, Vec3, Vec3A};
 
+use super::differential::{Footprint, RayDifferential};
 use super::dims;
 use super::frame::{Frame, RenderSettings};
 use super::light::{LightSample, orthonormal_basis};
 use super::material::{Material, fresnel_dielectric, reflect, refract};
+use super::pattern_filter::PatternExtent;
 use super::sampler::SampleKey;
 use crate::geometry::accel::{Accel, Hit, PACKET};
 use crate::geometry::intersect::{Cost, Intersect};
@@ -78,12 +80,14 @@ pub struct PathState<'a> {
     pub counts: &'a mut RayCounts,
 }
 
-/// The surface a ray hit: the hit, the world point, its material and albedo there.
+/// The surface a ray hit: the hit, the world point, its material and albedo there, and the
+/// ray's footprint there when it carries a differential.
 struct Surface<'a> {
     hit: &'a Hit,
     p: Vec3A,
     material: &'a Material,
     albedo: Vec3,
+    footprint: Option<Footprint>,
 }
 
 impl Integrator<'_> {
@@ -102,35 +106,39 @@ impl Integrator<'_> {
         shape.ambient_occlusion(hit.object_point, normal)
     }
 
-    /// Radiance along a primary ray; `first` receives the first hit (for the AOVs), `None` when
-    /// nothing was hit (alpha).
+    /// Radiance along a primary ray with its differential (`None`: patterns are point-sampled);
+    /// `first` receives the first hit (for the AOVs), `None` when nothing was hit (alpha).
     #[inline]
     pub fn primary(
         &self,
         ray: &Ray,
+        diff: Option<&RayDifferential>,
         path: &mut PathState<'_>,
         first: &mut Option<FirstHit>,
     ) -> Vec3 {
         path.counts.primary += 1;
-        self.radiance(ray, 0, path, Some(first))
+        self.radiance(ray, diff, 0, path, Some(first))
     }
 
     fn radiance(
         &self,
         ray: &Ray,
+        diff: Option<&RayDifferential>,
         depth: u32,
         path: &mut PathState<'_>,
         first: Option<&mut Option<FirstHit>>,
     ) -> Vec3 {
         let hit = self.accel.closest_hit(ray, 0.0, f32::INFINITY, path.cost);
-        self.radiance_of(ray, hit.as_ref(), depth, path, first, None)
+        self.radiance_of(ray, diff, hit.as_ref(), depth, path, first, None)
     }
 
     /// Radiance along `ray` given its closest hit; `blocked` holds the shadow rays' answers of
     /// the hit's lights when a packet has traced them already (bit `i` for light `i < 64`).
+    #[allow(clippy::too_many_arguments)]
     fn radiance_of(
         &self,
         ray: &Ray,
+        diff: Option<&RayDifferential>,
         hit: Option<&Hit>,
         depth: u32,
         path: &mut PathState<'_>,
@@ -140,7 +148,7 @@ impl Integrator<'_> {
         let Some(hit) = hit else {
             return self.frame.background;
         };
-        let surface = self.surface(ray, hit);
+        let surface = self.surface(ray, hit, diff);
         if let Some(first) = first {
             *first = Some(FirstHit {
                 normal: hit.normal,
@@ -149,21 +157,43 @@ impl Integrator<'_> {
                 instance: hit.instance,
             });
         }
-        self.shade(ray, &surface, depth, path, blocked)
+        self.shade(ray, diff, &surface, depth, path, blocked)
     }
 
-    /// The hit's world point, material and albedo.
+    /// The hit's world point, material, footprint (from the ray's differential) and albedo,
+    /// the albedo's pattern averaged over the footprint's box.
     #[inline]
-    fn surface<'h>(&'h self, ray: &Ray, hit: &'h Hit) -> Surface<'h> {
+    fn surface<'h>(
+        &'h self,
+        ray: &Ray,
+        hit: &'h Hit,
+        diff: Option<&RayDifferential>,
+    ) -> Surface<'h> {
         let inst = &self.frame.instances[hit.instance as usize];
         let material = &self.frame.materials[inst.material as usize];
         let p = ray.at(hit.t);
-        let albedo = material.albedo_at(hit.object_point, p, hit.uv);
+        let footprint = diff.and_then(|d| d.footprint(p, hit.normal));
+        let extent = match &footprint {
+            Some(f) => {
+                let to_object = &inst.object_from_world().matrix3;
+                let object = Footprint {
+                    dp_dx: *to_object * f.dp_dx,
+                    dp_dy: *to_object * f.dp_dy,
+                };
+                PatternExtent {
+                    object: object.half_extent(),
+                    world: f.half_extent(),
+                }
+            }
+            None => PatternExtent::POINT,
+        };
+        let albedo = material.albedo_at(hit.object_point, p, hit.uv, &extent);
         Surface {
             hit,
             p,
             material,
             albedo,
+            footprint,
         }
     }
 
@@ -216,6 +246,7 @@ impl Integrator<'_> {
     pub fn primary_packet(
         &self,
         rays: &[Option<Ray>; PACKET],
+        diffs: &[Option<RayDifferential>; PACKET],
         paths: &mut [PathState<'_>; PACKET],
         first: &mut [Option<FirstHit>; PACKET],
     ) -> [Vec3; PACKET] {
@@ -231,7 +262,7 @@ impl Integrator<'_> {
                 let (Some(ray), Some(hit)) = (&rays[l], &hits[l]) else {
                     continue;
                 };
-                let surface = self.surface(ray, hit);
+                let surface = self.surface(ray, hit, None);
                 if !(surface.material.surface_weight() > 0.0) {
                     continue;
                 }
@@ -258,13 +289,23 @@ impl Integrator<'_> {
             *path.cost += costs[l];
             path.counts.primary += 1;
             let known = (self.frame.lights.len() <= 64).then_some(blocked[l]);
-            self.radiance_of(ray, hits[l].as_ref(), 0, path, Some(&mut first[l]), known)
+            let diff = diffs[l].as_ref();
+            self.radiance_of(
+                ray,
+                diff,
+                hits[l].as_ref(),
+                0,
+                path,
+                Some(&mut first[l]),
+                known,
+            )
         })
     }
 
     fn shade(
         &self,
         ray: &Ray,
+        diff: Option<&RayDifferential>,
         surface: &Surface<'_>,
         depth: u32,
         path: &mut PathState<'_>,
@@ -275,6 +316,7 @@ impl Integrator<'_> {
             p,
             material,
             albedo,
+            footprint,
         } = *surface;
         let key = path.key;
         let sample = path.sample;
@@ -345,12 +387,19 @@ impl Integrator<'_> {
         }
 
         if depth < self.settings.max_depth {
-            let mut trace = |origin: Vec3A, dir: Vec3A| {
+            // The differentials of the reflected and refracted rays, about the facing normal.
+            let carried = diff.zip(footprint.as_ref());
+            let reflected = carried.map(|(diff, f)| diff.reflected(p, f, facing));
+            let mut trace = |origin: Vec3A, dir: Vec3A, diff: Option<&RayDifferential>| {
                 path.counts.secondary += 1;
-                self.radiance(&Ray::new(origin, dir), depth + 1, path, None)
+                self.radiance(&Ray::new(origin, dir), diff, depth + 1, path, None)
             };
             if material.mirror > 0.0 {
-                let l = trace(offset_origin(p, facing), reflect(d, facing));
+                let l = trace(
+                    offset_origin(p, facing),
+                    reflect(d, facing),
+                    reflected.as_ref(),
+                );
                 color += l * material.mirror_tint * material.mirror;
             }
             if material.transmission > 0.0 {
@@ -361,11 +410,17 @@ impl Integrator<'_> {
                     material.ior
                 };
                 let f = fresnel_dielectric(-d.dot(facing), eta);
-                let mut l = trace(offset_origin(p, facing), reflect(d, facing)) * f;
+                let mut l = trace(
+                    offset_origin(p, facing),
+                    reflect(d, facing),
+                    reflected.as_ref(),
+                ) * f;
                 if f < 1.0
                     && let Some(t) = refract(d, facing, eta)
                 {
-                    l += trace(offset_origin(p, -facing), t) * (1.0 - f);
+                    let refracted =
+                        carried.and_then(|(diff, fp)| diff.refracted(p, fp, facing, eta));
+                    l += trace(offset_origin(p, -facing), t, refracted.as_ref()) * (1.0 - f);
                 }
                 color += l * material.transmission;
             }
@@ -444,6 +499,7 @@ mod tests {
             let mut first = None;
             let color = integrator.primary(
                 &ray,
+                None,
                 &mut PathState {
                     key: &key,
                     sample: 0,
@@ -474,6 +530,7 @@ mod tests {
         let ray = Ray::new(Vec3A::new(0.0, 6.0, 6.0), Vec3A::new(0.0, 0.0, -1.0));
         let color = integrator.primary(
             &ray,
+            None,
             &mut PathState {
                 key: &key,
                 sample: 0,

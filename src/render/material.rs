@@ -6,6 +6,8 @@
 use glam::{Vec2, Vec3, Vec3A};
 use thiserror::Error;
 
+use super::pattern_filter::{PatternExtent, box_square_wave};
+
 /// Where a pattern is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PatternSpace {
@@ -142,18 +144,38 @@ impl Material {
         Ok(())
     }
 
+    /// Whether the albedo varies over the surface (a pattern), so that filtering it over a
+    /// pixel's footprint matters.
+    #[inline]
+    pub fn has_pattern(&self) -> bool {
+        !matches!(self.pattern, Pattern::None)
+    }
+
     /// The weight of the diffuse and specular lobes.
     #[inline]
     pub fn surface_weight(&self) -> f32 {
         (1.0 - self.mirror - self.transmission).max(0.0)
     }
 
-    /// The albedo at a surface point (object and world position, surface uv).
+    /// The albedo at a surface point (object and world position, surface uv), its pattern
+    /// averaged over the box of half-extents `extent` around the point (`pattern_filter.rs`);
+    /// [`PatternExtent::POINT`] gives the pattern's value at the point.
     #[inline]
-    pub fn albedo_at(&self, object: Vec3A, world: Vec3A, uv: Vec2) -> Vec3 {
+    pub fn albedo_at(&self, object: Vec3A, world: Vec3A, uv: Vec2, extent: &PatternExtent) -> Vec3 {
         let pick = |space: PatternSpace| match space {
-            PatternSpace::Object => object,
-            PatternSpace::World => world,
+            PatternSpace::Object => (object, extent.object),
+            PatternSpace::World => (world, extent.world),
+        };
+        // The mix of the albedo and the other colour for a mean square wave `s` in [−1, 1]
+        // (+1: all albedo), exact at ±1.
+        let mix = |s: f32, other: Vec3| {
+            if s == 1.0 {
+                self.albedo
+            } else if s == -1.0 {
+                other
+            } else {
+                self.albedo * (0.5 + 0.5 * s) + other * (0.5 - 0.5 * s)
+            }
         };
         match self.pattern {
             Pattern::None => self.albedo,
@@ -162,11 +184,15 @@ impl Material {
                 other,
                 space,
             } => {
+                let (p, h) = pick(space);
                 // A small bias keeps faces lying exactly on a cell boundary (a floor at y = 0)
                 // on one side instead of speckled.
-                let c = (pick(space) / scale + Vec3A::splat(1e-4)).floor();
-                let parity = (c.x as i64 + c.y as i64 + c.z as i64).rem_euclid(2);
-                if parity == 0 { self.albedo } else { other }
+                let c = p / scale + Vec3A::splat(1e-4);
+                let h = h / scale;
+                let s = box_square_wave(c.x, h.x)
+                    * box_square_wave(c.y, h.y)
+                    * box_square_wave(c.z, h.z);
+                mix(s, other)
             }
             Pattern::Stripes {
                 scale,
@@ -174,17 +200,9 @@ impl Material {
                 axis,
                 space,
             } => {
-                let p = pick(space);
-                let x = match axis {
-                    0 => p.x,
-                    1 => p.y,
-                    _ => p.z,
-                };
-                if ((x / scale).floor() as i64).rem_euclid(2) == 0 {
-                    self.albedo
-                } else {
-                    other
-                }
+                let (p, h) = pick(space);
+                let i = usize::from(axis.min(2));
+                mix(box_square_wave(p[i] / scale, h[i] / scale), other)
             }
             Pattern::Grid {
                 scale,
@@ -270,8 +288,18 @@ mod tests {
             },
             ..Material::diffuse(Vec3::ONE)
         };
-        let a = m.albedo_at(Vec3A::ZERO, Vec3A::new(0.5, 0.0, 0.5), Vec2::ZERO);
-        let b = m.albedo_at(Vec3A::ZERO, Vec3A::new(1.5, 0.0, 0.5), Vec2::ZERO);
+        let a = m.albedo_at(
+            Vec3A::ZERO,
+            Vec3A::new(0.5, 0.0, 0.5),
+            Vec2::ZERO,
+            &PatternExtent::POINT,
+        );
+        let b = m.albedo_at(
+            Vec3A::ZERO,
+            Vec3A::new(1.5, 0.0, 0.5),
+            Vec2::ZERO,
+            &PatternExtent::POINT,
+        );
         assert_ne!(a, b);
         assert!(m.validate().is_ok());
         assert!(Material { ior: 0.5, ..m }.validate().is_err());

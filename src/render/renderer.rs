@@ -9,10 +9,12 @@ use std::time::{Duration, Instant};
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
+use super::differential::RayDifferential;
 use super::dims;
 use super::film::Film;
 use super::frame::{Aov, Filter, Frame, RenderError, RenderSettings};
 use super::integrator::{FirstHit, Integrator, PathState, RayCounts};
+use super::material::Material;
 use super::sampler::SampleKey;
 use crate::geometry::accel::{Accel, PACKET};
 use crate::geometry::intersect::Cost;
@@ -58,6 +60,13 @@ impl RenderStats {
         })
     }
 }
+
+/// A sample's footprint is the pixel's times this over `√spp` (pbrt-v4 takes 1): measured on the
+/// horizon band of `tests/texture_filter.rs` (4 spp), 0.65, 0.8, 1, 1.5 and 2 give an RMS error
+/// against 256 spp of 0.0094, 0.0095, 0.0105, 0.0149 and 0.0194 (wider boxes blur more than the
+/// reference) while the flicker between frames falls 4.1× at 0.65 and 5.0× at 0.8 (narrower
+/// boxes leave more noise): 0.8 is the balance (ARCHITECTURE.md, "Filtered patterns").
+const DIFFERENTIAL_SCALE: f32 = 0.8;
 
 /// What a row adds to the frame's statistics: rays by kind and distance-estimate evaluations.
 #[derive(Debug, Clone, Copy, Default)]
@@ -228,22 +237,42 @@ fn render_with(
         settings,
     };
 
+    // Ray differentials only where a pattern is filtered over them (`differential.rs`); each
+    // sample's footprint is the pixel's scaled by `DIFFERENTIAL_SCALE / √spp` (at most 8 times
+    // smaller), as pbrt-v4 scales them: the samples of a pixel together cover it.
+    let differentials =
+        settings.filter_patterns && frame.materials.iter().any(Material::has_pattern);
+    let diff_scale = (DIFFERENTIAL_SCALE / (settings.samples as f32).sqrt()).max(1.0 / 8.0);
+    let ndc_step = Vec2::new(2.0 / w as f32, 2.0 / h as f32) * diff_scale;
+
     let trace_start = Instant::now();
     // `None` when the row was skipped because the render was cancelled.
     let row = |y: usize, out: &mut [Vec4], mut aux_row: Option<&mut [Aux]>| -> Option<RowCounts> {
         if cancelled() {
             return None;
         }
+        if let Some([first, end]) = settings.rows
+            && !(first as usize..end as usize).contains(&y)
+        {
+            return Some(RowCounts::default());
+        }
         let mut counts = RayCounts::default();
         let mut estimates = 0u64;
         let n = settings.samples;
         let inv_n = 1.0 / n as f32;
+        // A sample's ray and, when a pattern can use it, its differential: the rays through the
+        // image positions `step` pixels right and down, with the same lens sample.
         let camera_ray = |x: usize, key: &SampleKey, s: u32| {
             let offset = filter_offset(settings.filter, key.stratified2(s, n, dims::PIXEL));
             let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
             let ndc = Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
             let lens = key.stratified2(s, n, dims::LENS);
-            frame.camera.ray(ndc, lens)
+            let ray = frame.camera.ray(ndc, lens);
+            let diff = differentials.then(|| RayDifferential {
+                x: frame.camera.ray(ndc + Vec2::new(ndc_step.x, 0.0), lens),
+                y: frame.camera.ray(ndc - Vec2::new(0.0, ndc_step.y), lens),
+            });
+            (ray, diff)
         };
         // Runs of PACKET pixels, their primary rays (and those rays' shadow rays) traced as packets.
         for (c, chunk) in out.chunks_mut(PACKET).enumerate() {
@@ -257,8 +286,14 @@ fn render_with(
             for s in 0..n {
                 let mut first: [Option<FirstHit>; PACKET] = [None; PACKET];
                 let radiance: [Vec3; PACKET] = if packets {
-                    let rays: [Option<Ray>; PACKET] =
-                        std::array::from_fn(|l| (l < m).then(|| camera_ray(x0 + l, &keys[l], s)));
+                    let mut diffs: [Option<RayDifferential>; PACKET] = [None; PACKET];
+                    let rays: [Option<Ray>; PACKET] = std::array::from_fn(|l| {
+                        (l < m).then(|| {
+                            let (ray, diff) = camera_ray(x0 + l, &keys[l], s);
+                            diffs[l] = diff;
+                            ray
+                        })
+                    });
                     let mut lane_counts = [RayCounts::default(); PACKET];
                     let mut lanes = costs.each_mut().into_iter().zip(lane_counts.each_mut());
                     let mut paths: [PathState<'_>; PACKET] = std::array::from_fn(|l| {
@@ -270,7 +305,7 @@ fn render_with(
                             counts,
                         }
                     });
-                    let radiance = integrator.primary_packet(&rays, &mut paths, &mut first);
+                    let radiance = integrator.primary_packet(&rays, &diffs, &mut paths, &mut first);
                     drop((paths, lanes));
                     for c in &lane_counts {
                         counts.add(c);
@@ -281,14 +316,14 @@ fn render_with(
                         if l >= m {
                             return Vec3::ZERO;
                         }
-                        let ray = camera_ray(x0 + l, &keys[l], s);
+                        let (ray, diff) = camera_ray(x0 + l, &keys[l], s);
                         let mut path = PathState {
                             key: &keys[l],
                             sample: s,
                             cost: &mut costs[l],
                             counts: &mut counts,
                         };
-                        integrator.primary(&ray, &mut path, &mut first[l])
+                        integrator.primary(&ray, diff.as_ref(), &mut path, &mut first[l])
                     })
                 };
                 for l in 0..m {
