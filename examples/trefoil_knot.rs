@@ -4,6 +4,18 @@
 //! cargo run --release --example trefoil_knot > scenes/models/trefoil_knot.obj
 //! ```
 //!
+//! The same tube at any resolution, for the big-mesh measurements (ARCHITECTURE.md: the ray
+//! tracer, big meshes): `ALONG AROUND` quads (`2 · ALONG · AROUND` triangles), as OBJ, binary
+//! little-endian PLY (`--ply`) or a POV-Ray `mesh2` (`--pov`, the same triangles, 0-based).
+//! The PLY and POV coordinates are the OBJ's decimal text read back as `f32`, so every format
+//! holds bit-identical vertices:
+//!
+//! ```text
+//! cargo run --release --example trefoil_knot -- 5000 100 > /tmp/knot_1m.obj
+//! cargo run --release --example trefoil_knot -- 5000 100 --ply > /tmp/knot_1m.ply
+//! cargo run --release --example trefoil_knot -- 5000 100 --pov > /tmp/knot_1m.inc
+//! ```
+//!
 //! The knot is the curve `c(s) = (sin s + 2 sin 2s, cos s - 2 cos 2s, -sin 3s)`, standing in the
 //! xy-plane (y up), swept by a circle of radius 0.45 in its Frenet frame (the trefoil's
 //! curvature never vanishes, so the frame is smooth and closes on itself). Quads wind
@@ -63,47 +75,162 @@ fn normalize(a: V) -> V {
     scale(a, 1.0 / dot(a, a).sqrt())
 }
 
+/// The output formats.
+#[derive(Clone, Copy, PartialEq)]
+enum Format {
+    Obj,
+    Ply,
+    Pov,
+}
+
+fn usage() -> std::io::Error {
+    std::io::Error::other("usage: trefoil_knot [ALONG AROUND] [--ply | --pov]")
+}
+
 fn main() -> std::io::Result<()> {
-    const ALONG: usize = 240;
-    const AROUND: usize = 20;
+    let mut format = Format::Obj;
+    let mut counts = Vec::new();
+    for arg in std::env::args().skip(1) {
+        match arg.as_str() {
+            "--ply" => format = Format::Ply,
+            "--pov" => format = Format::Pov,
+            n => counts.push(n.parse::<usize>().map_err(|_| usage())?),
+        }
+    }
+    let (along, around) = match counts[..] {
+        [] => (240, 20),
+        [a, b] if a >= 3 && b >= 3 => (a, b),
+        _ => return Err(usage()),
+    };
+    let vertices = knot_vertices(along, around);
+    let mut out = BufWriter::with_capacity(1 << 20, std::io::stdout().lock());
+    match format {
+        Format::Obj => write_obj(&mut out, along, around, &vertices)?,
+        Format::Ply => write_ply(&mut out, along, around, &vertices)?,
+        Format::Pov => write_pov(&mut out, along, around, &vertices)?,
+    }
+    out.flush()
+}
+
+/// The tube's vertices as the OBJ writes them (5 decimals).
+fn knot_vertices(along: usize, around: usize) -> Vec<String> {
     const TUBE: f64 = 0.45;
-    let mut out = BufWriter::new(std::io::stdout().lock());
-    writeln!(out, "# Trefoil knot tube, {ALONG} x {AROUND} quads.")?;
-    writeln!(
-        out,
-        "# Written by `cargo run --release --example trefoil_knot` (inbetween)."
-    )?;
-    for i in 0..ALONG {
-        let s = TAU * i as f64 / ALONG as f64;
+    let mut vertices = Vec::with_capacity(along * around);
+    for i in 0..along {
+        let s = TAU * i as f64 / along as f64;
         let t = normalize(d1(s));
         let a = d2(s);
         let n = normalize(sub(a, scale(t, dot(a, t))));
         let b = cross(t, n);
         let c = curve(s);
-        for j in 0..AROUND {
-            let th = TAU * j as f64 / AROUND as f64;
+        for j in 0..around {
+            let th = TAU * j as f64 / around as f64;
             let r = [
                 n[0] * th.cos() + b[0] * th.sin(),
                 n[1] * th.cos() + b[1] * th.sin(),
                 n[2] * th.cos() + b[2] * th.sin(),
             ];
             let p = [c[0] + TUBE * r[0], c[1] + TUBE * r[1], c[2] + TUBE * r[2]];
-            writeln!(out, "v {:.5} {:.5} {:.5}", p[0], p[1], p[2])?;
+            vertices.push(format!("{:.5} {:.5} {:.5}", p[0], p[1], p[2]));
         }
     }
-    let index = |i: usize, j: usize| (i % ALONG) * AROUND + (j % AROUND) + 1;
-    for i in 0..ALONG {
-        for j in 0..AROUND {
-            // Around the tube first, then along it: counter-clockwise seen from outside.
-            writeln!(
-                out,
-                "f {} {} {} {}",
+    vertices
+}
+
+/// The quads' corners (0-based), around the tube first, then along it: counter-clockwise seen
+/// from outside.
+fn quads(along: usize, around: usize) -> impl Iterator<Item = [usize; 4]> {
+    let index = move |i: usize, j: usize| (i % along) * around + (j % around);
+    (0..along).flat_map(move |i| {
+        (0..around).map(move |j| {
+            [
                 index(i, j),
                 index(i, j + 1),
                 index(i + 1, j + 1),
-                index(i + 1, j)
-            )?;
+                index(i + 1, j),
+            ]
+        })
+    })
+}
+
+fn write_obj(
+    out: &mut impl Write,
+    along: usize,
+    around: usize,
+    vertices: &[String],
+) -> std::io::Result<()> {
+    writeln!(out, "# Trefoil knot tube, {along} x {around} quads.")?;
+    writeln!(
+        out,
+        "# Written by `cargo run --release --example trefoil_knot` (inbetween)."
+    )?;
+    for v in vertices {
+        writeln!(out, "v {v}")?;
+    }
+    for [a, b, c, d] in quads(along, around) {
+        writeln!(out, "f {} {} {} {}", a + 1, b + 1, c + 1, d + 1)?;
+    }
+    Ok(())
+}
+
+/// The vertex's coordinates as a reader of the OBJ gets them.
+fn as_f32(v: &str) -> [f32; 3] {
+    let mut c = v.split(' ').map(|x| x.parse::<f32>().expect("a number"));
+    [c.next().unwrap(), c.next().unwrap(), c.next().unwrap()]
+}
+
+fn write_ply(
+    out: &mut impl Write,
+    along: usize,
+    around: usize,
+    vertices: &[String],
+) -> std::io::Result<()> {
+    write!(
+        out,
+        "ply\nformat binary_little_endian 1.0\n\
+         comment Trefoil knot tube, {along} x {around} quads (inbetween's trefoil_knot example)\n\
+         element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+         element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        vertices.len(),
+        along * around
+    )?;
+    for v in vertices {
+        for c in as_f32(v) {
+            out.write_all(&c.to_le_bytes())?;
         }
     }
-    out.flush()
+    for q in quads(along, around) {
+        out.write_all(&[4])?;
+        for i in q {
+            out.write_all(&(i as i32).to_le_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// A POV-Ray `mesh2` of the same triangles (each quad split as OBJ and PLY readers fan it),
+/// declared as `KNOT` for a scene to `#include`.
+fn write_pov(
+    out: &mut impl Write,
+    along: usize,
+    around: usize,
+    vertices: &[String],
+) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "// Trefoil knot tube, {along} x {around} quads (inbetween's trefoil_knot example)."
+    )?;
+    writeln!(out, "#declare KNOT = mesh2 {{")?;
+    writeln!(out, "vertex_vectors {{ {},", vertices.len())?;
+    for v in vertices {
+        let [x, y, z] = as_f32(v);
+        writeln!(out, "<{x},{y},{z}>,")?;
+    }
+    writeln!(out, "}}")?;
+    writeln!(out, "face_indices {{ {},", 2 * along * around)?;
+    for [a, b, c, d] in quads(along, around) {
+        writeln!(out, "<{a},{b},{c}>,<{a},{c},{d}>,")?;
+    }
+    writeln!(out, "}}\n}}")?;
+    Ok(())
 }

@@ -6,6 +6,7 @@
 //! milliseconds, with the flag or the place in the file named.
 
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use super::{RenderPlan, SceneSource, load_scene};
 use crate::cli::CliError;
@@ -34,6 +35,8 @@ pub struct Job {
     pub settings: RenderSettings,
     pub movie: Option<(MovieKind, PathBuf)>,
     pub sheet: Option<PathBuf>,
+    /// Wall time of loading the scene (its mesh files and their BVHs included).
+    pub load_time: Duration,
 }
 
 impl Job {
@@ -44,7 +47,9 @@ impl Job {
     /// [`CliError::Usage`] naming the flag, [`CliError::Scene`] for a bad scene or a frame that
     /// cannot be evaluated, [`CliError::Failed`] when an output folder cannot be made.
     pub fn new(plan: &RenderPlan) -> Result<Job, CliError> {
+        let load_start = Instant::now();
         let scene = load_scene(&plan.scene)?;
+        let load_time = load_start.elapsed();
         let s = scene.settings();
         let mut frames = match &plan.frames {
             Some(spec) => parse_frames(spec, s.frames)
@@ -110,6 +115,7 @@ impl Job {
             settings,
             movie,
             sheet: plan.sheet.clone(),
+            load_time,
         };
         job.create_folders()?;
         Ok(job)

@@ -47,6 +47,7 @@ use super::CliError;
 use super::args::{
     FileFormat, SequenceFlags, formats, parse_aov, parse_format, parse_size, thread_pool,
 };
+use crate::geometry::shape::Shape;
 use crate::output::memory::peak_memory_bytes;
 use crate::output::sequence::Shard;
 use crate::pipeline::{Formats, Overrides};
@@ -200,6 +201,44 @@ pub fn load_scene(source: &SceneSource) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
+/// `--stats`' breakdown of the load and the trace: the scene's load, of which its meshes' files
+/// (read and parse) and builds (BVH), and the rays' time over every frame.
+fn load_line(job: &job::Job, trace: std::time::Duration) -> String {
+    let mut seen = std::collections::HashSet::new();
+    let (mut read, mut build) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
+    let (mut meshes, mut triangles, mut bytes) = (0, 0, 0);
+    for shape in job.scene.shapes() {
+        if let Shape::Mesh(m) = shape
+            && seen.insert(std::sync::Arc::as_ptr(m))
+        {
+            let t = m.timings();
+            read += t.read;
+            build += t.build;
+            meshes += 1;
+            triangles += m.triangle_count();
+            bytes += m.memory_bytes();
+        }
+    }
+    let secs = |d: std::time::Duration| d.as_secs_f64();
+    let meshes = if meshes == 0 {
+        String::new()
+    } else {
+        format!(
+            " (meshes: read and parse {:.3} s, BVH {:.3} s; {triangles} triangles in {meshes} \
+             mesh{}, {:.1} MiB)",
+            secs(read),
+            secs(build),
+            if meshes == 1 { "" } else { "es" },
+            bytes as f64 / (1 << 20) as f64
+        )
+    };
+    format!(
+        "stats: load {:.3} s{meshes}, trace {:.3} s",
+        secs(job.load_time),
+        secs(trace)
+    )
+}
+
 /// Renders the plan's frames; reports each frame (or a progress bar) and a summary to `out`.
 pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Result<(), CliError> {
     let job = job::Job::new(plan)?;
@@ -252,6 +291,9 @@ pub fn render(plan: &RenderPlan, out: &mut dyn Write, cancel: &AtomicBool) -> Re
         s.samples,
         pool.current_num_threads()
     )?;
+    if plan.stats {
+        writeln!(out, "{}", load_line(&job, summary.trace))?;
+    }
     if plan.stats && !summary.times.is_empty() {
         let mut times = summary.times.clone();
         times.sort_unstable();

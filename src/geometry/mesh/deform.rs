@@ -23,8 +23,7 @@ use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::PlocBuilder;
 use obvhs::triangle::Triangle;
 
-use super::{BUILD_PARAMS, MAX_COORDINATE, Mesh, MeshError, STACK_SIZE, bvh_depth};
-use crate::geometry::intersect::Aabb;
+use super::{BUILD_PARAMS, MAX_COORDINATE, Mesh, MeshError, Vertices};
 
 /// A mesh topology whose vertex positions change per frame.
 #[derive(Clone)]
@@ -93,42 +92,23 @@ impl Deformable {
             node.set_aabb(aabb);
         }
         bvh.refit_all();
-        let mut cw = bvh2_to_cwbvh(
+        let cw = bvh2_to_cwbvh(
             &bvh,
             BUILD_PARAMS.max_prims_per_leaf.clamp(1, 3),
             true,
             false,
         );
-        let depth = bvh_depth(&cw);
-        if depth >= STACK_SIZE {
-            return Err(MeshError::TooDeep {
-                depth,
-                limit: STACK_SIZE - 1,
-            });
-        }
-        let order = std::mem::take(&mut cw.primitive_indices);
-        let mut bounds = Aabb::empty();
-        for t in &tris {
-            bounds.extend(t.v0).extend(t.v1).extend(t.v2);
-        }
-        Ok(Mesh {
-            bvh: cw,
-            tris: order
-                .iter()
-                .map(|&i| {
-                    let t = &tris[i as usize];
-                    [t.v0, t.v1, t.v2]
-                })
-                .collect(),
-            tri_vertices: order.iter().map(|&i| self.indices[i as usize]).collect(),
-            normals: vertex_normals_unwelded(positions, &self.indices),
-            uvs: Vec::new(),
-            bounds,
-            vertex_count: self.vertex_count,
-            triangle_count: self.indices.len(),
-            degenerate_count: 0,
-            smooth: true,
-        })
+        Mesh::assemble(
+            cw,
+            Vertices {
+                positions: positions.to_vec(),
+                normals: vertex_normals_unwelded(positions, &self.indices),
+                uvs: Vec::new(),
+            },
+            &self.indices,
+            0,
+            true,
+        )
     }
 
     /// The mesh at `positions` by building its BVH afresh (see the module).

@@ -4,6 +4,7 @@
 
 use std::io::Read;
 use std::path::Path;
+use std::time::Instant;
 
 use super::{Mesh, MeshError, stl};
 
@@ -14,7 +15,7 @@ pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 /// The mesh file formats, by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MeshFormat {
-    /// Wavefront OBJ (`.obj`), through tobj.
+    /// Wavefront OBJ (`.obj`), parsed in parallel.
     Obj,
     /// STL (`.stl`), binary or ASCII.
     Stl,
@@ -80,6 +81,7 @@ impl Mesh {
     ///
     /// As [`Mesh::from_file`]; parse errors are [`MeshError::Stl`].
     pub fn from_stl(path: &Path, smooth: bool) -> Result<Mesh, MeshError> {
+        let start = Instant::now();
         let bytes = read_limited(path)?;
         let (positions, mut indices) = stl::parse(&bytes).map_err(|source| MeshError::Stl {
             path: path.to_owned(),
@@ -91,12 +93,16 @@ impl Mesh {
         } else {
             positions
         };
-        Mesh::from_triangles(positions, indices, None, None, smooth).map_err(|source| {
-            MeshError::InFile {
-                path: path.to_owned(),
-                source: Box::new(source),
-            }
-        })
+        let read = start.elapsed();
+        let mut mesh =
+            Mesh::from_triangles(positions, indices, None, None, smooth).map_err(|source| {
+                MeshError::InFile {
+                    path: path.to_owned(),
+                    source: Box::new(source),
+                }
+            })?;
+        mesh.timings.read = read;
+        Ok(mesh)
     }
 }
 

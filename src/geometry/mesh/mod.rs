@@ -22,16 +22,16 @@
 use std::collections::HashMap;
 use std::fmt;
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use glam::{DVec3, Vec2, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::builder::build_cwbvh_from_tris;
-use obvhs::triangle::Triangle;
 
 use super::intersect::{Aabb, SurfaceHit};
 
+/// The BLAS build from indexed triangles, without an expanded copy.
+mod build;
 /// Meshes whose vertices move per frame (cloth, ropes), refit or rebuilt.
 pub mod deform;
 mod file;
@@ -150,14 +150,19 @@ fn at_line(line: &Option<usize>) -> String {
 /// A triangle mesh in object space with its own CWBVH, ready for intersection.
 ///
 /// Invariants: at least one triangle; every stored triangle has non-zero area; positions are
-/// finite and within [`MAX_COORDINATE`]; `normals` (smooth meshes only) are unit or zero;
-/// `tris[i]` and `tri_vertices[i]` are the triangle of BVH leaf slot `i`; the BVH is at most
-/// `STACK_SIZE` levels deep.
+/// finite and within [`MAX_COORDINATE`]; `tri_vertices[i]` is the triangle of BVH leaf slot
+/// `i`, its indices below `positions.len()`; `normals` (smooth meshes only) and `uvs` (when
+/// given) have one entry per stored position; the BVH is at most `STACK_SIZE` levels deep.
+///
+/// The storage is indexed (ARCHITECTURE.md: the ray tracer, big meshes): 12 bytes of indices a
+/// triangle and 16 bytes a vertex, the vertices renumbered in order of first use by the leaves
+/// so that a leaf's corners sit near each other in memory; the vertices no kept triangle uses
+/// are not stored.
 pub struct Mesh {
     bvh: CwBvh,
-    /// Vertex positions per BVH slot.
-    tris: Vec<[Vec3A; 3]>,
-    /// Vertex indices per BVH slot, for interpolating normals and texcoords of the closest hit.
+    /// Vertex positions, in order of first use by the BVH slots.
+    positions: Vec<Vec3A>,
+    /// Vertex indices per BVH slot.
     tri_vertices: Vec<[u32; 3]>,
     /// Unit vertex normals (empty for flat meshes).
     normals: Vec<Vec3>,
@@ -168,6 +173,17 @@ pub struct Mesh {
     triangle_count: usize,
     degenerate_count: usize,
     smooth: bool,
+    timings: MeshTimings,
+}
+
+/// Where a mesh's loading time went (wall clock), for `render --stats`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MeshTimings {
+    /// Reading and parsing the file, and arranging its vertices (zero for a mesh built from
+    /// arrays).
+    pub read: Duration,
+    /// Validation, normals and the BVH build ([`Mesh::from_triangles`]).
+    pub build: Duration,
 }
 
 impl Mesh {
@@ -187,6 +203,10 @@ impl Mesh {
     /// [`MAX_COORDINATE`], attribute arrays of the wrong length, or no triangle with non-zero
     /// area. Zero-area triangles (repeated indices or collinear corners) are dropped and counted
     /// in [`Mesh::degenerate_count`].
+    ///
+    /// The arrays are consumed: the build keeps no expanded copy of the triangles (its largest
+    /// transient is obvhs' PLOC working set, about 150 bytes a triangle), and what the mesh
+    /// stores is indexed.
     pub fn from_triangles(
         positions: Vec<Vec3>,
         indices: Vec<[u32; 3]>,
@@ -200,12 +220,13 @@ impl Mesh {
     /// [`Mesh::from_triangles`] with a chosen BVH preset (for the build-time measurements).
     fn build(
         positions: Vec<Vec3>,
-        indices: Vec<[u32; 3]>,
+        mut indices: Vec<[u32; 3]>,
         normals: Option<Vec<Vec3>>,
         uvs: Option<Vec<Vec2>>,
         smooth: bool,
         params: BvhBuildParams,
     ) -> Result<Mesh, MeshError> {
+        let start = Instant::now();
         let vertex_count = positions.len();
         for (vertex, p) in positions.iter().enumerate() {
             if !p.is_finite() {
@@ -223,8 +244,9 @@ impl Mesh {
         if indices.is_empty() {
             return Err(MeshError::NoTriangles);
         }
-
-        let mut kept = Vec::with_capacity(indices.len());
+        if u32::try_from(vertex_count).is_err() {
+            return Err(MeshError::TooManyVertices);
+        }
         for (triangle, tri) in indices.iter().enumerate() {
             if let Some(&index) = tri.iter().find(|&&i| i as usize >= vertex_count) {
                 return Err(MeshError::IndexOutOfRange {
@@ -233,37 +255,53 @@ impl Mesh {
                     vertex_count,
                 });
             }
-            let p = tri.map(|i| positions[i as usize]);
-            if tri[0] != tri[1] && tri[1] != tri[2] && tri[2] != tri[0] && area2(p) > 0.0 {
-                kept.push(*tri);
-            }
         }
-        let degenerate_count = indices.len() - kept.len();
+
+        // Kept in place, in order: the BVH numbers the kept triangles as before.
+        let given = indices.len();
+        indices.retain(|tri| {
+            let p = tri.map(|i| positions[i as usize]);
+            tri[0] != tri[1] && tri[1] != tri[2] && tri[2] != tri[0] && area2(p) > 0.0
+        });
+        let kept = indices;
+        let degenerate_count = given - kept.len();
         if kept.is_empty() {
             return Err(MeshError::AllDegenerate {
                 degenerate: degenerate_count,
             });
         }
-        drop(indices);
 
         let normals = match (smooth, normals) {
             (false, _) => Vec::new(),
             (true, Some(given)) => given.into_iter().map(Vec3::normalize_or_zero).collect(),
             (true, None) => vertex_normals(&positions, &kept),
         };
+        let bvh = build::cwbvh(&positions, &kept, params);
+        let mut mesh = Mesh::assemble(
+            bvh,
+            Vertices {
+                positions,
+                normals,
+                uvs: uvs.unwrap_or_default(),
+            },
+            &kept,
+            degenerate_count,
+            smooth,
+        )?;
+        mesh.timings.build = start.elapsed();
+        Ok(mesh)
+    }
 
-        let bvh_tris: Vec<Triangle> = kept
-            .iter()
-            .map(|t| {
-                let [v0, v1, v2] = t.map(|i| Vec3A::from(positions[i as usize]));
-                Triangle { v0, v1, v2 }
-            })
-            .collect();
-        let mut bounds = Aabb::empty();
-        for t in &bvh_tris {
-            bounds.extend(t.v0).extend(t.v1).extend(t.v2);
-        }
-        let mut bvh = build_cwbvh_from_tris(&bvh_tris, params, &mut Duration::default());
+    /// The mesh of a built BVH over `kept` (its primitive `i` is `kept[i]`): the triangles put
+    /// in leaf order, the vertices renumbered in order of first use (unused ones dropped), the
+    /// depth checked.
+    fn assemble(
+        mut bvh: CwBvh,
+        vertices: Vertices,
+        kept: &[[u32; 3]],
+        degenerate_count: usize,
+        smooth: bool,
+    ) -> Result<Mesh, MeshError> {
         let depth = bvh_depth(&bvh);
         if depth >= STACK_SIZE {
             return Err(MeshError::TooDeep {
@@ -271,35 +309,74 @@ impl Mesh {
                 limit: STACK_SIZE - 1,
             });
         }
-
-        // Reorder into leaf order; with spatial splits a triangle may appear in several leaves.
+        let vertex_count = vertices.positions.len();
+        // Leaf order; with spatial splits a triangle may appear in several leaves.
         let order = std::mem::take(&mut bvh.primitive_indices);
-        let tris = order
+        let mut renumber = vec![u32::MAX; vertex_count];
+        let mut used: Vec<u32> = Vec::with_capacity(vertex_count);
+        let tri_vertices: Vec<[u32; 3]> = order
             .iter()
             .map(|&i| {
-                let t = &bvh_tris[i as usize];
-                [t.v0, t.v1, t.v2]
+                kept[i as usize].map(|v| {
+                    let slot = &mut renumber[v as usize];
+                    if *slot == u32::MAX {
+                        *slot = used.len() as u32;
+                        used.push(v);
+                    }
+                    *slot
+                })
             })
             .collect();
-        let tri_vertices = order.iter().map(|&i| kept[i as usize]).collect();
-
+        drop(order);
+        drop(renumber);
+        let pick = |values: &[Vec3]| -> Vec<Vec3> {
+            if values.is_empty() {
+                Vec::new()
+            } else {
+                used.iter().map(|&v| values[v as usize]).collect()
+            }
+        };
+        let positions: Vec<Vec3A> = used
+            .iter()
+            .map(|&v| Vec3A::from(vertices.positions[v as usize]))
+            .collect();
+        let normals = pick(&vertices.normals);
+        let uvs = if vertices.uvs.is_empty() {
+            Vec::new()
+        } else {
+            used.iter().map(|&v| vertices.uvs[v as usize]).collect()
+        };
+        let mut bounds = Aabb::empty();
+        for &p in &positions {
+            bounds.extend(p);
+        }
         Ok(Mesh {
             bvh,
-            tris,
+            positions,
             tri_vertices,
             normals,
-            uvs: uvs.unwrap_or_default(),
+            uvs,
             bounds,
             vertex_count,
             triangle_count: kept.len(),
             degenerate_count,
             smooth,
+            timings: MeshTimings::default(),
         })
     }
 
     /// The kept triangles' vertex positions, object space, in BVH order.
-    pub fn triangles(&self) -> &[[Vec3A; 3]] {
-        &self.tris
+    pub fn triangles(&self) -> Triangles<'_> {
+        Triangles {
+            positions: &self.positions,
+            tris: &self.tri_vertices,
+        }
+    }
+
+    /// The corners of BVH slot `slot`.
+    #[inline(always)]
+    fn triangle(&self, slot: usize) -> [Vec3A; 3] {
+        self.tri_vertices[slot].map(|v| self.positions[v as usize])
     }
 
     /// Triangles kept (non-degenerate ones).
@@ -307,8 +384,9 @@ impl Mesh {
         self.triangle_count
     }
 
-    /// Vertices given, used or not (for an OBJ file, after tobj gave each distinct
-    /// position/texcoord/normal combination its own vertex).
+    /// Vertices given, used or not (for an OBJ file: its positions, or the distinct
+    /// position/texcoord/normal combinations its faces name when they name texcoords or
+    /// normals the mesh uses).
     pub fn vertex_count(&self) -> usize {
         self.vertex_count
     }
@@ -333,10 +411,27 @@ impl Mesh {
         self.bvh.nodes.len()
     }
 
+    /// Bytes the mesh holds (BVH nodes, indices, vertices and their attributes), without the
+    /// vectors' spare capacity.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(&self.bvh.nodes[..])
+            + size_of_val(&self.bvh.primitive_indices[..])
+            + size_of_val(&self.positions[..])
+            + size_of_val(&self.tri_vertices[..])
+            + size_of_val(&self.normals[..])
+            + size_of_val(&self.uvs[..])
+    }
+
+    /// How long reading the file and building the mesh took.
+    pub fn timings(&self) -> MeshTimings {
+        self.timings
+    }
+
     /// The surface data of a hit on BVH slot `slot` with barycentrics `b`.
     #[inline]
     fn surface(&self, slot: usize, t: f32, b: Vec3A) -> SurfaceHit {
-        let [v0, v1, v2] = self.tris[slot];
+        let [v0, v1, v2] = self.triangle(slot);
         let ids = self.tri_vertices[slot].map(|i| i as usize);
         let cross = (v1 - v0).cross(v2 - v0);
         let geometric = if cross.length_squared() > 1e-30 {
@@ -362,6 +457,72 @@ impl Mesh {
         SurfaceHit { t, normal, uv }
     }
 }
+
+/// A mesh's vertex arrays before [`Mesh::assemble`] renumbers them (`normals` and `uvs` empty
+/// or one per position).
+struct Vertices {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+}
+
+/// A mesh's triangles as corner positions, in BVH order ([`Mesh::triangles`]).
+#[derive(Clone, Copy)]
+pub struct Triangles<'a> {
+    positions: &'a [Vec3A],
+    tris: &'a [[u32; 3]],
+}
+
+impl<'a> Triangles<'a> {
+    /// Triangles kept.
+    pub fn len(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Never true for a built mesh (it has a triangle).
+    pub fn is_empty(&self) -> bool {
+        self.tris.is_empty()
+    }
+
+    /// The triangles' corners.
+    pub fn iter(&self) -> TrianglesIter<'a> {
+        TrianglesIter {
+            positions: self.positions,
+            tris: self.tris.iter(),
+        }
+    }
+}
+
+impl<'a> IntoIterator for Triangles<'a> {
+    type Item = [Vec3A; 3];
+    type IntoIter = TrianglesIter<'a>;
+
+    fn into_iter(self) -> TrianglesIter<'a> {
+        self.iter()
+    }
+}
+
+/// The iterator of [`Triangles::iter`].
+#[derive(Clone)]
+pub struct TrianglesIter<'a> {
+    positions: &'a [Vec3A],
+    tris: std::slice::Iter<'a, [u32; 3]>,
+}
+
+impl Iterator for TrianglesIter<'_> {
+    type Item = [Vec3A; 3];
+
+    fn next(&mut self) -> Option<[Vec3A; 3]> {
+        let t = self.tris.next()?;
+        Some(t.map(|v| self.positions[v as usize]))
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        self.tris.size_hint()
+    }
+}
+
+impl ExactSizeIterator for TrianglesIter<'_> {}
 
 impl fmt::Debug for Mesh {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -3,6 +3,7 @@
 //! index lists as triangle fans, and a note for the vertex colours the renderer cannot use.
 
 use std::path::Path;
+use std::time::Instant;
 
 use glam::{Vec2, Vec3};
 
@@ -184,6 +185,7 @@ impl Mesh {
     ///
     /// [`SurfaceHit::uv`]: crate::geometry::intersect::SurfaceHit::uv
     pub fn from_ply(path: &Path, smooth: bool) -> Result<LoadedMesh, MeshError> {
+        let start = Instant::now();
         let bytes = read_limited(path)?;
         let m = parse(&bytes).map_err(|source| MeshError::Ply {
             path: path.to_owned(),
@@ -199,12 +201,13 @@ impl Mesh {
             ));
         }
         let normals = m.normals.filter(|_| smooth);
-        let mesh = Mesh::from_triangles(m.positions, m.indices, normals, m.uvs, smooth).map_err(
-            |source| MeshError::InFile {
+        let read = start.elapsed();
+        let mut mesh = Mesh::from_triangles(m.positions, m.indices, normals, m.uvs, smooth)
+            .map_err(|source| MeshError::InFile {
                 path: path.to_owned(),
                 source: Box::new(source),
-            },
-        )?;
+            })?;
+        mesh.timings.read = read;
         Ok(LoadedMesh { mesh, notes })
     }
 }

@@ -16,6 +16,7 @@ use crate::geometry::ray::Ray;
 mod files;
 mod fuzz;
 mod obj;
+mod obj_parse;
 mod ply;
 mod stl;
 mod traverse;

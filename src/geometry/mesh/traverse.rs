@@ -88,7 +88,8 @@ impl Mesh {
             {
                 prims += 1;
                 let slot = state.primitive_id as usize;
-                if let Some((t, b)) = intersect_triangle::<KZ>(&self.tris[slot], r, t_min, best_t) {
+                let tri = self.triangle(slot);
+                if let Some((t, b)) = intersect_triangle::<KZ>(&tri, r, t_min, best_t) {
                     best_t = t;
                     best = slot;
                     bary = b;
@@ -121,7 +122,8 @@ impl Mesh {
                 {
                     prims += 1;
                     let slot = state.primitive_id as usize;
-                    if intersect_triangle::<KZ>(&self.tris[slot], r, t_min, t_max).is_some() {
+                    let tri = self.triangle(slot);
+                    if intersect_triangle::<KZ>(&tri, r, t_min, t_max).is_some() {
                         hit = true;
                         break 'traversal;
                     }
