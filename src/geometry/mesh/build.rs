@@ -1,8 +1,8 @@
 //! The mesh's CWBVH built from indexed triangles ([`cwbvh`]): obvhs' PLOC (Meister & Bittner,
 //! TVCG 2018) started from leaves computed straight from the indices, so no expanded copy of
 //! the triangles (48 bytes each, obvhs' `Triangle`) or of their boxes exists; then obvhs'
-//! reinsertion and collapse to the eight-wide tree, each working set freed as soon as the next
-//! step has what it needs.
+//! reinsertion, and the collapse to the eight-wide tree ([`super::collapse`], obvhs' with
+//! compact decisions), each working set freed as soon as the next step has what it needs.
 //!
 //! The tree is the one obvhs' `build_cwbvh_from_tris` makes from the same triangles in the
 //! same order (the same leaf boxes, the same calls), so hits and pixels are those of that
@@ -16,10 +16,11 @@ use obvhs::bvh2::node::Bvh2Node;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
-use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance};
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
+
+use super::collapse;
 
 /// The CWBVH over the triangles `tris` of `positions` (primitive `i` is `tris[i]`), with the
 /// preset `params`. Preconditions: at least one triangle, every index in range, every
@@ -80,7 +81,7 @@ pub(super) fn cwbvh(positions: &[Vec3], tris: &[[u32; 3]], params: BvhBuildParam
     // PLOC's buffers (three arrays of `n` nodes or codes) before reinsertion allocates its own.
     drop(ploc);
     ReinsertionOptimizer::default().run(&mut bvh, params.reinsertion_batch_ratio, None);
-    bvh2_to_cwbvh(&bvh, params.max_prims_per_leaf.clamp(1, 3), true, false)
+    collapse::bvh2_to_cwbvh(&bvh, params.max_prims_per_leaf.clamp(1, 3))
 }
 
 /// The triangles as obvhs' `Triangle`s (the spatial-split presets, and the tests).

@@ -19,11 +19,10 @@
 use glam::{DVec3, Vec3, Vec3A};
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
-use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::PlocBuilder;
 use obvhs::triangle::Triangle;
 
-use super::{BUILD_PARAMS, MAX_COORDINATE, Mesh, MeshError, Vertices};
+use super::{BUILD_PARAMS, MAX_COORDINATE, Mesh, MeshError, Vertices, collapse};
 
 /// A mesh topology whose vertex positions change per frame.
 #[derive(Clone)]
@@ -92,12 +91,7 @@ impl Deformable {
             node.set_aabb(aabb);
         }
         bvh.refit_all();
-        let cw = bvh2_to_cwbvh(
-            &bvh,
-            BUILD_PARAMS.max_prims_per_leaf.clamp(1, 3),
-            true,
-            false,
-        );
+        let cw = collapse::bvh2_to_cwbvh(&bvh, BUILD_PARAMS.max_prims_per_leaf.clamp(1, 3));
         Mesh::assemble(
             cw,
             Vertices {

@@ -32,6 +32,8 @@ use super::intersect::{Aabb, SurfaceHit};
 
 /// The BLAS build from indexed triangles, without an expanded copy.
 mod build;
+/// The binary BVH collapsed to the CWBVH, with compact decisions.
+mod collapse;
 /// Meshes whose vertices move per frame (cloth, ropes), refit or rebuilt.
 pub mod deform;
 mod file;
