@@ -207,7 +207,7 @@ impl Mesh {
     /// in [`Mesh::degenerate_count`].
     ///
     /// The arrays are consumed: the build keeps no expanded copy of the triangles (its largest
-    /// transient is obvhs' PLOC working set, about 150 bytes a triangle), and what the mesh
+    /// transient is obvhs' PLOC working set, about 140 bytes a triangle), and what the mesh
     /// stores is indexed.
     pub fn from_triangles(
         positions: Vec<Vec3>,
