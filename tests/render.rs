@@ -67,6 +67,8 @@ fn frame(
         camera,
         background: Vec3::ZERO,
         ambient: Vec3::ZERO,
+        motions: Vec::new(),
+        camera_motion: None,
     }
 }
 
@@ -388,6 +390,8 @@ fn a_glass_slab_shifts_the_view_by_snells_law() {
         .unwrap(),
         background: Vec3::ZERO,
         ambient: Vec3::ONE,
+        motions: Vec::new(),
+        camera_motion: None,
     };
     let (w, h) = (800u32, 8u32);
     let s = RenderSettings {
@@ -503,6 +507,8 @@ fn many_area_lights_and_ambient_occlusion_render_deterministically() {
         .unwrap(),
         background: Vec3::new(0.3, 0.4, 0.6),
         ambient: Vec3::splat(0.3),
+        motions: Vec::new(),
+        camera_motion: None,
     };
     let s = RenderSettings {
         max_depth: 3,

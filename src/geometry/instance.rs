@@ -37,6 +37,9 @@ pub struct Instance {
     /// Inverse transpose of the linear part: object normals to world normals (unnormalized).
     world_normal_from_object: Mat3A,
     degenerate: bool,
+    /// Index into the frame's motions when the instance moves while the shutter is open
+    /// ([`super::motion::Motion`]); its transforms above are then those at the frame's time.
+    motion: Option<u32>,
 }
 
 impl Instance {
@@ -69,7 +72,32 @@ impl Instance {
             object_from_world,
             world_normal_from_object,
             degenerate,
+            motion: None,
         })
+    }
+
+    /// The same instance, moving by motion `index` of its frame while the shutter is open.
+    pub fn with_motion(self, index: u32) -> Self {
+        Self {
+            motion: Some(index),
+            ..self
+        }
+    }
+
+    /// The index of the instance's motion in its frame, `None` for an instance that holds
+    /// still while the shutter is open.
+    #[inline]
+    pub fn motion(&self) -> Option<u32> {
+        self.motion
+    }
+
+    /// The same shape and material placed by `world_from_object` (a moving instance at one
+    /// instant), without its motion; `None` when the transform is not finite or singular.
+    #[inline]
+    pub fn placed_at(&self, world_from_object: Affine3A) -> Option<Self> {
+        Self::new(self.shape, self.material, world_from_object)
+            .ok()
+            .filter(|i| !i.degenerate)
     }
 
     pub fn world_from_object(&self) -> &Affine3A {

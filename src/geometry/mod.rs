@@ -1,4 +1,5 @@
-//! Geometry: rays, shapes intersected in object space, instances with affine transforms, and
+//! Geometry: rays, shapes intersected in object space, instances with affine transforms (and
+//! their motion over a shutter interval), and
 //! the two-level acceleration structure over them. Nothing here knows about materials, lights
 //! or files (ARCHITECTURE.md, layer 1).
 
@@ -7,6 +8,7 @@ pub mod instance;
 pub mod intersect;
 pub mod julia;
 pub mod mesh;
+pub mod motion;
 pub mod ply;
 pub mod ray;
 pub mod shape;

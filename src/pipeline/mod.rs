@@ -45,6 +45,8 @@ pub struct Overrides {
     pub preview: bool,
     /// Debug layers to render besides the colour (added to the scene's, which has none).
     pub aovs: Aovs,
+    /// The shutter (a fraction of the frame interval, motion blur) instead of the scene's.
+    pub shutter: Option<f32>,
 }
 
 impl Overrides {
@@ -67,6 +69,7 @@ impl Overrides {
             height,
             samples,
             aovs: base.aovs.union(self.aovs),
+            shutter: self.shutter.unwrap_or(base.shutter),
             ..base
         };
         settings.validate()?;
@@ -80,6 +83,7 @@ pub fn flag_of(field: SettingsField) -> Option<&'static str> {
     match field {
         SettingsField::Resolution => Some("--resolution"),
         SettingsField::Samples => Some("--samples"),
+        SettingsField::Shutter => Some("--shutter"),
         SettingsField::MaxDepth | SettingsField::Filter | SettingsField::AmbientOcclusion => None,
     }
 }
@@ -93,7 +97,8 @@ pub struct Evaluated<'s> {
 }
 
 /// Evaluates frame `frame` of `scene` for a picture of `settings`' size (its aspect ratio frames
-/// the camera, its height sets the Julia sets' surface distance).
+/// the camera, its height sets the Julia sets' surface distance) and shutter (the motions of
+/// what moves while it is open).
 ///
 /// # Errors
 ///
@@ -104,7 +109,7 @@ pub fn evaluate<'s>(
     settings: &RenderSettings,
 ) -> Result<Evaluated<'s>, SceneError> {
     let aspect = settings.width as f32 / settings.height as f32;
-    let world = scene.at_aspect(frame, aspect)?;
+    let world = scene.at_shutter(frame, aspect, settings.shutter)?;
     let shapes = scene.shapes_at(frame, &world.camera, settings.height)?;
     let captions = scene.captions_at(frame, &world.camera)?;
     Ok(Evaluated {

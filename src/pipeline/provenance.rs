@@ -17,9 +17,10 @@ pub const SETTINGS_KEY: &str = "inbetween:settings";
 pub const VERSION_KEY: &str = "inbetween:version";
 
 /// The settings that decide a frame's pixels, as one line: `WxH samples=N max_depth=D seed=S
-/// exposure=E`.
+/// exposure=E`, then ` shutter=F` when the shutter is open (so frames with it closed keep
+/// the line they had before there was a shutter).
 pub fn settings_line(settings: &RenderSettings, exposure: f32) -> String {
-    format!(
+    let mut line = format!(
         "{}x{} samples={} max_depth={} seed={} exposure={}",
         settings.width,
         settings.height,
@@ -27,7 +28,11 @@ pub fn settings_line(settings: &RenderSettings, exposure: f32) -> String {
         settings.max_depth,
         settings.seed,
         exposure
-    )
+    );
+    if settings.shutter > 0.0 {
+        line.push_str(&format!(" shutter={}", settings.shutter));
+    }
+    line
 }
 
 /// The metadata of frame `frame` of `scene` rendered with `settings`: `Software`,

@@ -118,6 +118,17 @@ impl Camera {
         &self.world_from_camera
     }
 
+    /// The same camera (projection, aspect, lens) placed by `world_from_camera`, which must be
+    /// rigid (a rotation and a translation), as a camera's motion gives: the camera at one
+    /// instant of the shutter interval.
+    #[inline]
+    pub fn placed_at(&self, world_from_camera: Affine3A) -> Camera {
+        Camera {
+            world_from_camera,
+            ..*self
+        }
+    }
+
     pub fn projection(&self) -> Projection {
         self.projection
     }

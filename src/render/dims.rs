@@ -14,7 +14,7 @@
 //! |---|---|
 //! | 0–2 | [`PIXEL`]: the sample's position in the pixel (the renderer's) |
 //! | 3–5 | [`LENS`]: the point on the lens (the renderer's) |
-//! | 6–7 | unused |
+//! | 6–7 | [`TIME`]: the sample's instant in the shutter interval (the renderer's, with the shutter open) |
 //! | `b + 2i`, `i < 20` | [`light`]: area light `i` at depth `d`, where `b = 8 + 64 d` |
 //! | `b + 40 + 2k`, `k < 12` | [`ambient_occlusion`]: AO ray `k` at depth `d` |
 //! | `2³⁰ + 4 (65 n + d) + 2 j` | the rest ([`OVERFLOW`]): light `n ≥ 20` (`j = 0`) or AO ray `n ≥ 12` (`j = 1`) at depth `d` |
@@ -35,6 +35,9 @@ use super::frame::MAX_DEPTH;
 pub const PIXEL: u32 = 0;
 /// First of the lens position's three dimensions.
 pub const LENS: u32 = 3;
+/// First of the shutter time's two dimensions (read only with the shutter open, so frames with
+/// it closed keep their pixels).
+pub const TIME: u32 = 6;
 /// The first dimension of depth 0's block.
 const FIRST_BLOCK: u32 = 8;
 /// Dimensions per depth in the blocks.
@@ -105,6 +108,7 @@ mod tests {
         };
         claim(PIXEL, 3, "pixel".into());
         claim(LENS, 3, "lens".into());
+        claim(TIME, 2, "time".into());
         for depth in 0..=MAX_DEPTH {
             for i in 0..40 {
                 claim(light(depth, i), 2, format!("light {i} at depth {depth}"));
@@ -117,7 +121,7 @@ mod tests {
                 );
             }
         }
-        assert_eq!(owner.len(), 6 + 2 * 65 * (40 + 1024));
+        assert_eq!(owner.len(), 8 + 2 * 65 * (40 + 1024));
         // The largest indices stay distinct and below 2³².
         let top = [
             overflow(MAX_DEPTH, 1, MAX_OVERFLOW_INDEX - 1),

@@ -3,6 +3,10 @@
 //! Nothing here knows about keyframes: the scene layer samples its tracks into a `Frame`.
 //! Shapes are not part of the frame: they are built once per sequence (a mesh's BVH is reused
 //! in every frame) and passed alongside.
+//!
+//! With the shutter open (motion blur) a frame covers an interval, `[t, t + shutter / fps]`:
+//! the instances and the camera are those at `t`, and what moves in the interval carries its
+//! [`Motion`] over it (fractions `u ∈ [0, 1]` of the interval), still plain data.
 
 use glam::Vec3;
 use thiserror::Error;
@@ -11,6 +15,7 @@ use super::camera::Camera;
 use super::light::Light;
 use super::material::Material;
 use crate::geometry::instance::Instance;
+use crate::geometry::motion::Motion;
 use crate::interp::named::named_enum;
 
 /// Largest accepted samples per pixel.
@@ -36,6 +41,12 @@ pub struct Frame {
     /// Uniform ambient irradiance scaled by each surface's albedo (and by ambient occlusion when
     /// it is on); zero for the pure lecture look.
     pub ambient: Vec3,
+    /// The motions of the instances that move while the shutter is open, named by
+    /// [`Instance::motion`]; empty with the shutter closed.
+    pub motions: Vec<Motion>,
+    /// The camera's motion while the shutter is open (its `world_from_camera`; projection and
+    /// lens hold at the frame's time), `None` when it holds still.
+    pub camera_motion: Option<Motion>,
 }
 
 /// The pixel filter: how sample positions spread around a pixel's centre. Samples are placed by
@@ -160,11 +171,15 @@ pub struct RenderSettings {
     /// the film's alpha is then the geometry's coverage, for compositing) instead of showing the
     /// background (alpha 1). Either way the film is premultiplied by alpha, as EXR expects.
     pub transparent_background: bool,
+    /// The fraction of the frame interval the shutter is open, from the frame's time `t`
+    /// (motion blur over `[t, t + shutter / fps]`); 0, the default, is an instant: no blur.
+    pub shutter: f32,
 }
 
 impl Default for RenderSettings {
     /// 640x360, 4 samples per pixel, 5 bounces, seed 0, frame 0, the tent filter, no ambient
-    /// occlusion, no AOVs, an opaque background: the defaults of a scene's `[render]` table.
+    /// occlusion, no AOVs, an opaque background, the shutter closed (no motion blur): the
+    /// defaults of a scene's `[render]` table.
     fn default() -> Self {
         Self {
             width: 640,
@@ -177,6 +192,7 @@ impl Default for RenderSettings {
             ambient_occlusion: None,
             aovs: Aovs::default(),
             transparent_background: false,
+            shutter: 0.0,
         }
     }
 }
@@ -190,6 +206,7 @@ pub enum SettingsField {
     MaxDepth,
     Filter,
     AmbientOcclusion,
+    Shutter,
 }
 
 /// Why a frame cannot be rendered.
@@ -224,6 +241,14 @@ pub enum RenderError {
         dmax = MAX_AO_DISTANCE
     )]
     BadAmbientOcclusion { samples: u32, distance: f32 },
+    #[error("the shutter must be a fraction of the frame interval from 0 to 1, found {0}")]
+    BadShutter(f32),
+    #[error("instance {instance} names motion {motion}, but there are {count} motions")]
+    UnknownMotion {
+        instance: usize,
+        motion: u32,
+        count: usize,
+    },
     /// The cancel flag of [`render_cancellable`] was set before the last row started: no film.
     ///
     /// [`render_cancellable`]: super::renderer::render_cancellable
@@ -240,7 +265,9 @@ impl RenderError {
             RenderError::BadDepth(_) => Some(SettingsField::MaxDepth),
             RenderError::BadFilter => Some(SettingsField::Filter),
             RenderError::BadAmbientOcclusion { .. } => Some(SettingsField::AmbientOcclusion),
-            RenderError::UnknownShape { .. }
+            RenderError::BadShutter(_) => Some(SettingsField::Shutter),
+            RenderError::UnknownMotion { .. }
+            | RenderError::UnknownShape { .. }
             | RenderError::UnknownMaterial { .. }
             | RenderError::Cancelled => None,
         }
@@ -250,8 +277,8 @@ impl RenderError {
 impl RenderSettings {
     /// Checks every limit: sides 1 to [`MAX_RESOLUTION`], samples 1 to [`MAX_SAMPLES`], depth
     /// at most [`MAX_DEPTH`], a positive finite filter radius, ambient occlusion with 1 to
-    /// [`MAX_AO_SAMPLES`] rays and a distance in (0, [`MAX_AO_DISTANCE`]). The first field out of
-    /// its limits is the error.
+    /// [`MAX_AO_SAMPLES`] rays and a distance in (0, [`MAX_AO_DISTANCE`]), a shutter in
+    /// `[0, 1]`. The first field out of its limits is the error.
     pub fn validate(&self) -> Result<(), RenderError> {
         let ok = |v: u32| (1..=MAX_RESOLUTION).contains(&v);
         if !ok(self.width) || !ok(self.height) {
@@ -281,14 +308,31 @@ impl RenderSettings {
                 });
             }
         }
+        if !(0.0..=1.0).contains(&self.shutter) {
+            return Err(RenderError::BadShutter(self.shutter));
+        }
         Ok(())
     }
 }
 
 impl Frame {
-    /// Checks that every instance names an existing shape and material.
+    /// Whether anything moves while the shutter is open (an instance or the camera).
+    pub fn moves(&self) -> bool {
+        !self.motions.is_empty() || self.camera_motion.is_some()
+    }
+
+    /// Checks that every instance names an existing shape, material and motion.
     pub fn validate(&self, shape_count: usize) -> Result<(), RenderError> {
         for (i, inst) in self.instances.iter().enumerate() {
+            if let Some(m) = inst.motion()
+                && m as usize >= self.motions.len()
+            {
+                return Err(RenderError::UnknownMotion {
+                    instance: i,
+                    motion: m,
+                    count: self.motions.len(),
+                });
+            }
             if inst.shape as usize >= shape_count {
                 return Err(RenderError::UnknownShape {
                     instance: i,

@@ -72,6 +72,9 @@ pub struct Integrator<'a> {
 pub struct PathState<'a> {
     pub key: &'a SampleKey,
     pub sample: u32,
+    /// The sample's instant as a fraction of the shutter interval (`[0, 1)`; 0 with the
+    /// shutter closed): every ray of the path sees moving instances there.
+    pub time: f32,
     /// Intersection work, summed over the pixel's samples (the cost AOV).
     pub cost: &'a mut Cost,
     /// Rays traced, by kind.
@@ -92,11 +95,21 @@ impl Integrator<'_> {
     /// outward normal: the world normal goes back through the transpose of the linear part
     /// (the inverse of the inverse transpose that took it to world space).
     #[inline]
-    fn shape_occlusion(&self, hit: &Hit) -> f32 {
+    fn shape_occlusion(&self, hit: &Hit, time: f32) -> f32 {
         let Some(shape) = self.accel.shape_of(hit.instance) else {
             return 1.0;
         };
         let inst = &self.frame.instances[hit.instance as usize];
+        let moved;
+        let inst = if inst.motion().is_some() {
+            let Some(placed) = self.accel.instance_at(hit.instance, time) else {
+                return 1.0;
+            };
+            moved = placed;
+            &moved
+        } else {
+            inst
+        };
         let normal =
             (inst.world_from_object().matrix3.transpose() * hit.normal).normalize_or_zero();
         shape.ambient_occlusion(hit.object_point, normal)
@@ -122,7 +135,9 @@ impl Integrator<'_> {
         path: &mut PathState<'_>,
         first: Option<&mut Option<FirstHit>>,
     ) -> Vec3 {
-        let hit = self.accel.closest_hit(ray, 0.0, f32::INFINITY, path.cost);
+        let hit = self
+            .accel
+            .closest_hit_at(ray, 0.0, f32::INFINITY, path.time, path.cost);
         self.radiance_of(ray, hit.as_ref(), depth, path, first, None)
     }
 
@@ -297,7 +312,9 @@ impl Integrator<'_> {
                 path.counts.shadow += 1;
                 let occluded = match blocked {
                     Some(mask) => mask >> li & 1 == 1,
-                    None => self.accel.occluded(&shadow, 0.0, t_max, path.cost),
+                    None => self
+                        .accel
+                        .occluded_at(&shadow, 0.0, t_max, path.time, path.cost),
                 };
                 if occluded {
                     continue;
@@ -326,10 +343,11 @@ impl Integrator<'_> {
                             let z = (1.0 - u.x).max(0.0).sqrt();
                             let w = t1 * (r * phi.cos()) + t2 * (r * phi.sin()) + facing * z;
                             path.counts.shadow += 1;
-                            if !self.accel.occluded(
+                            if !self.accel.occluded_at(
                                 &Ray::new(origin, w),
                                 0.0,
                                 ao.distance,
+                                path.time,
                                 path.cost,
                             ) {
                                 open += 1;
@@ -339,7 +357,7 @@ impl Integrator<'_> {
                     }
                     None => 1.0,
                 };
-                direct += albedo * ambient * (visible * self.shape_occlusion(hit));
+                direct += albedo * ambient * (visible * self.shape_occlusion(hit, path.time));
             }
             color += direct * weight;
         }
@@ -425,6 +443,8 @@ mod tests {
             .unwrap(),
             background: Vec3::ZERO,
             ambient: Vec3::splat(0.5),
+            motions: Vec::new(),
+            camera_motion: None,
         };
         let settings = RenderSettings {
             max_depth: 0,
@@ -447,6 +467,7 @@ mod tests {
                 &mut PathState {
                     key: &key,
                     sample: 0,
+                    time: 0.0,
                     cost: &mut Cost::default(),
                     counts: &mut RayCounts::default(),
                 },
@@ -477,6 +498,7 @@ mod tests {
             &mut PathState {
                 key: &key,
                 sample: 0,
+                time: 0.0,
                 cost: &mut Cost::default(),
                 counts: &mut RayCounts::default(),
             },

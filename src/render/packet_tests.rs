@@ -83,6 +83,8 @@ fn scene(width: u32, height: u32) -> (Vec<Shape>, Frame) {
         .unwrap(),
         background: Vec3::new(0.08, 0.09, 0.12),
         ambient: Vec3::splat(0.2),
+        motions: Vec::new(),
+        camera_motion: None,
     };
     (shapes, frame)
 }

@@ -211,7 +211,10 @@ fn render_with(
         return Err(RenderError::Cancelled);
     }
     let build_start = Instant::now();
-    let accel = Accel::build(shapes, &frame.instances);
+    let accel = Accel::build_moving(shapes, &frame.instances, &frame.motions);
+    // Moving instances are placed per ray at the sample's time: one ray at a time.
+    let packets = packets && frame.motions.is_empty();
+    let timed = frame.moves();
     let accel_build = build_start.elapsed();
 
     let (w, h) = (settings.width as usize, settings.height as usize);
@@ -238,12 +241,24 @@ fn render_with(
         let mut estimates = 0u64;
         let n = settings.samples;
         let inv_n = 1.0 / n as f32;
-        let camera_ray = |x: usize, key: &SampleKey, s: u32| {
+        // The sample's instant in the shutter interval, stratified over the pixel's samples;
+        // not drawn while nothing moves, so such frames keep their pixels.
+        let time = |key: &SampleKey, s: u32| {
+            if timed {
+                key.stratified1(s, n, dims::TIME)
+            } else {
+                0.0
+            }
+        };
+        let camera_ray = |x: usize, key: &SampleKey, s: u32, time: f32| {
             let offset = filter_offset(settings.filter, key.stratified2(s, n, dims::PIXEL));
             let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
             let ndc = Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
             let lens = key.stratified2(s, n, dims::LENS);
-            frame.camera.ray(ndc, lens)
+            match &frame.camera_motion {
+                None => frame.camera.ray(ndc, lens),
+                Some(m) => frame.camera.placed_at(m.at(time)).ray(ndc, lens),
+            }
         };
         // Runs of PACKET pixels, their primary rays (and those rays' shadow rays) traced as packets.
         for (c, chunk) in out.chunks_mut(PACKET).enumerate() {
@@ -257,8 +272,10 @@ fn render_with(
             for s in 0..n {
                 let mut first: [Option<FirstHit>; PACKET] = [None; PACKET];
                 let radiance: [Vec3; PACKET] = if packets {
-                    let rays: [Option<Ray>; PACKET] =
-                        std::array::from_fn(|l| (l < m).then(|| camera_ray(x0 + l, &keys[l], s)));
+                    let times: [f32; PACKET] = std::array::from_fn(|l| time(&keys[l], s));
+                    let rays: [Option<Ray>; PACKET] = std::array::from_fn(|l| {
+                        (l < m).then(|| camera_ray(x0 + l, &keys[l], s, times[l]))
+                    });
                     let mut lane_counts = [RayCounts::default(); PACKET];
                     let mut lanes = costs.each_mut().into_iter().zip(lane_counts.each_mut());
                     let mut paths: [PathState<'_>; PACKET] = std::array::from_fn(|l| {
@@ -266,6 +283,7 @@ fn render_with(
                         PathState {
                             key: &keys[l],
                             sample: s,
+                            time: times[l],
                             cost,
                             counts,
                         }
@@ -281,10 +299,12 @@ fn render_with(
                         if l >= m {
                             return Vec3::ZERO;
                         }
-                        let ray = camera_ray(x0 + l, &keys[l], s);
+                        let time = time(&keys[l], s);
+                        let ray = camera_ray(x0 + l, &keys[l], s, time);
                         let mut path = PathState {
                             key: &keys[l],
                             sample: s,
+                            time,
                             cost: &mut costs[l],
                             counts: &mut counts,
                         };

@@ -67,6 +67,19 @@ impl SampleKey {
         )
     }
 
+    /// Sample `sample` of `count` stratified over `[0, 1)`: each of the `count` strata holds
+    /// exactly one sample, the strata shuffled by a permutation keyed by `dimension` (so the
+    /// strata are not correlated with another decision's columns or rows) and jittered by
+    /// `dimension + 1`.
+    #[inline]
+    pub fn stratified1(&self, sample: u32, count: u32, dimension: u32) -> f32 {
+        let count = count.max(1);
+        let stratum = permute(sample % count, count, self.hash(0, dimension));
+        // The sum rounds up to `count` for large counts: keep the result below 1.
+        ((stratum as f32 + self.uniform(sample, dimension + 1)) / count as f32)
+            .min(1.0 - f32::EPSILON / 2.0)
+    }
+
     /// Sample `sample` of `count` stratified over the unit square (N-rooks): each of the
     /// `count` columns and each of the `count` rows holds exactly one sample. `dimension` keys
     /// the strata permutation and the jitter, so different uses (pixel position, lens, light)
@@ -148,6 +161,20 @@ mod tests {
                     seen[p as usize] = true;
                 }
             }
+        }
+    }
+
+    #[test]
+    fn stratified1_has_one_sample_per_stratum() {
+        let k = SampleKey::new(1, 2, 3);
+        for n in [1u32, 2, 5, 8, 13, 256] {
+            let mut strata = vec![0; n as usize];
+            for s in 0..n {
+                let u = k.stratified1(s, n, 6);
+                assert!((0.0..1.0).contains(&u));
+                strata[(u * n as f32) as usize] += 1;
+            }
+            assert!(strata.iter().all(|&c| c == 1), "{n}");
         }
     }
 

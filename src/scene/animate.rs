@@ -17,6 +17,7 @@
 mod caption;
 mod deform;
 mod ik;
+pub mod motion;
 
 use std::borrow::Cow;
 
@@ -83,9 +84,23 @@ impl Scene {
     /// [`Scene::at`] for an image of another aspect ratio (width / height) than the scene's
     /// own resolution, as `render --resolution` asks.
     pub fn at_aspect(&self, frame: u64, aspect: f32) -> Result<Frame, SceneError> {
+        self.at_shutter(frame, aspect, 0.0)
+    }
+
+    /// [`Scene::at_aspect`] with the shutter open for `shutter` of the frame interval (`[0,
+    /// 1]`, as [`RenderSettings::shutter`]): the frame at its time `t`, plus the motions over
+    /// `[t, t + shutter / fps]` of the instances and the camera that move in it (see
+    /// [`motion`]). A closed shutter (0) gives exactly [`Scene::at_aspect`]'s frame.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Scene::at`], at the frame's time or inside the interval.
+    pub fn at_shutter(&self, frame: u64, aspect: f32, shutter: f32) -> Result<Frame, SceneError> {
         let now = self.instant_at(frame)?;
         let placed = self.place_all(&now, frame)?;
         let mut instances = Vec::with_capacity(self.objects.len());
+        // The object of each instance.
+        let mut objects = Vec::with_capacity(self.objects.len());
         for (i, o) in self.objects.iter().enumerate() {
             let Some(shape) = o.shape else { continue };
             if !o.visible {
@@ -104,6 +119,7 @@ impl Scene {
             })?;
             if !inst.is_degenerate() {
                 instances.push(inst);
+                objects.push(i);
             }
         }
         let materials = self
@@ -174,14 +190,20 @@ impl Scene {
                 ));
             }
         }
-        Ok(Frame {
+        let mut world = Frame {
             instances,
             materials,
             lights,
             camera,
             background: to_vec3(background),
             ambient: to_vec3(ambient),
-        })
+            motions: Vec::new(),
+            camera_motion: None,
+        };
+        if shutter > 0.0 {
+            self.add_motion(frame, aspect, f64::from(shutter), &objects, &mut world)?;
+        }
+        Ok(world)
     }
 
     /// The shapes of frame `frame`, for a picture `height` pixels high seen by `camera` (the

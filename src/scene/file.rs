@@ -246,6 +246,9 @@ pub struct RenderFile {
     pub ambient_occlusion: Option<AmbientOcclusionFile>,
     /// Misses are transparent (alpha 0) instead of the background (default `false`).
     pub transparent_background: Option<bool>,
+    /// Motion blur: the fraction of the frame interval the shutter is open, from the frame's
+    /// time (default 0: no blur).
+    pub shutter: Option<f64>,
 }
 
 /// `ambient_occlusion = { samples = 8, distance = 1.0 }`.

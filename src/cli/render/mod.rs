@@ -75,6 +75,10 @@ pub struct RenderArgs {
     /// Samples per pixel (default: the scene's).
     #[arg(long)]
     pub samples: Option<u32>,
+    /// Motion blur: the fraction of the frame interval the shutter is open, from the frame's
+    /// time, 0 to 1 (default: the scene's; 0 is no blur).
+    #[arg(long, value_name = "FRACTION")]
+    pub shutter: Option<f32>,
     /// File formats, comma separated: png, exr (default: the output pattern's extension).
     #[arg(long, value_delimiter = ',', value_parser = parse_format)]
     pub format: Vec<FileFormat>,
@@ -113,6 +117,7 @@ impl RenderArgs {
                 samples: self.samples,
                 preview: self.run.preview,
                 aovs: Aovs::of(&self.aov),
+                shutter: self.shutter,
             },
             threads: self.run.threads,
             formats: formats(&self.format),

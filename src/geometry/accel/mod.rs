@@ -4,6 +4,9 @@
 //! (see [`super::mesh`]). Unbounded shapes (infinite planes) are tested outside the tree.
 //!
 //! obvhs has no instancing of its own: the leaf closure of the traversal does the transform.
+//! A moving instance (motion blur) is placed by its [`Motion`] at the query's shutter time,
+//! and the tree bounds it over the whole interval; instances that hold still cost nothing
+//! more than a branch.
 //! Closest-hit and occlusion queries, one ray at a time or in packets of eight (`packet.rs`, for
 //! the Julia set's packet tracer); none allocates, locks or dispatches dynamically.
 
@@ -16,6 +19,7 @@ use obvhs::ray::Ray as BvhRay;
 
 use super::instance::Instance;
 use super::intersect::{Aabb, Cost, Intersect};
+use super::motion::Motion;
 use super::ray::Ray;
 use super::shape::Shape;
 
@@ -53,6 +57,8 @@ pub struct Hit {
 pub struct Accel<'a> {
     shapes: &'a [Shape],
     instances: &'a [Instance],
+    /// The motions moving instances name ([`Instance::motion`]).
+    motions: &'a [Motion],
     tlas: CwBvh,
     /// Instance index of each TLAS primitive (in build order).
     bounded: Vec<u32>,
@@ -62,9 +68,21 @@ pub struct Accel<'a> {
 }
 
 impl<'a> Accel<'a> {
-    /// Builds the top level over `instances` (each naming a shape in `shapes`). Degenerate
-    /// instances and instances of unknown shapes are left out.
+    /// Builds the top level over `instances` (each naming a shape in `shapes`), all holding
+    /// still. Degenerate instances and instances of unknown shapes are left out.
     pub fn build(shapes: &'a [Shape], instances: &'a [Instance]) -> Self {
+        Self::build_moving(shapes, instances, &[])
+    }
+
+    /// [`Accel::build`] where instances may move: an instance whose [`Instance::motion`]
+    /// names one of `motions` is bounded over the whole shutter interval
+    /// ([`Motion::bounds`]) and placed at each query's time; a motion index out of range is
+    /// read as holding still.
+    pub fn build_moving(
+        shapes: &'a [Shape],
+        instances: &'a [Instance],
+        motions: &'a [Motion],
+    ) -> Self {
         let mut aabbs = Vec::with_capacity(instances.len());
         let mut bounded = Vec::with_capacity(instances.len());
         let mut unbounded = Vec::new();
@@ -77,7 +95,10 @@ impl<'a> Accel<'a> {
             }
             match shape.bounds() {
                 Some(b) => {
-                    aabbs.push(inst.world_bounds(&b));
+                    aabbs.push(match inst.motion().and_then(|m| motions.get(m as usize)) {
+                        Some(motion) => motion.bounds(&b),
+                        None => inst.world_bounds(&b),
+                    });
                     bounded.push(i as u32);
                 }
                 None => unbounded.push(i as u32),
@@ -95,6 +116,7 @@ impl<'a> Accel<'a> {
         Self {
             shapes,
             instances,
+            motions,
             tlas,
             bounded,
             unbounded,
@@ -122,6 +144,28 @@ impl<'a> Accel<'a> {
         }
     }
 
+    /// Whether any instance moves.
+    pub fn has_motion(&self) -> bool {
+        !self.motions.is_empty()
+    }
+
+    /// Instance `index` at shutter fraction `time` (`[0, 1]`): itself when it holds still,
+    /// else placed by its motion there; `None` when that placement is singular (the instance is
+    /// flat and hit by nothing then) or there is no such instance.
+    #[inline]
+    pub fn instance_at(&self, index: u32, time: f32) -> Option<Instance> {
+        let inst = self.instances.get(index as usize)?;
+        self.moved(inst, time).unwrap_or(Some(*inst))
+    }
+
+    /// `inst` at `time` when it moves (`Some`, `None` inside when singular there), `None`
+    /// when it holds still.
+    #[inline]
+    fn moved(&self, inst: &Instance, time: f32) -> Option<Option<Instance>> {
+        let motion = self.motions.get(inst.motion()? as usize)?;
+        Some(inst.placed_at(motion.at(time)))
+    }
+
     #[inline]
     fn test_instance(
         &self,
@@ -129,9 +173,18 @@ impl<'a> Accel<'a> {
         ray: &Ray,
         t_min: f32,
         t_max: f32,
+        time: f32,
         cost: &mut Cost,
     ) -> Option<(f32, Hit)> {
         let inst = &self.instances[index as usize];
+        let moved;
+        let inst = match self.moved(inst, time) {
+            None => inst,
+            Some(placed) => {
+                moved = placed?;
+                &moved
+            }
+        };
         let shape = &self.shapes[inst.shape as usize];
         cost.primitives += 1;
         let object_ray = inst.ray_to_object(ray);
@@ -148,12 +201,52 @@ impl<'a> Accel<'a> {
         ))
     }
 
-    /// The closest hit along `ray` with `t_min < t < t_max`.
+    /// Whether instance `index`, at shutter time `time`, blocks `ray` within `(t_min, t_max)`.
+    #[inline]
+    fn occludes(
+        &self,
+        index: u32,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        time: f32,
+        cost: &mut Cost,
+    ) -> bool {
+        let inst = &self.instances[index as usize];
+        let moved;
+        let inst = match self.moved(inst, time) {
+            None => inst,
+            Some(None) => return false,
+            Some(Some(placed)) => {
+                moved = placed;
+                &moved
+            }
+        };
+        let shape = &self.shapes[inst.shape as usize];
+        cost.primitives += 1;
+        shape.occluded(&inst.ray_to_object(ray), t_min, t_max, cost)
+    }
+
+    /// The closest hit along `ray` with `t_min < t < t_max`, every instance at the frame's
+    /// time (the shutter's opening).
     pub fn closest_hit(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> Option<Hit> {
+        self.closest_hit_at(ray, t_min, t_max, 0.0, cost)
+    }
+
+    /// The closest hit along `ray` with `t_min < t < t_max`, moving instances placed at
+    /// shutter fraction `time` (`[0, 1]`).
+    pub fn closest_hit_at(
+        &self,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        time: f32,
+        cost: &mut Cost,
+    ) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut t_best = t_max;
         for &i in &self.unbounded {
-            if let Some((t, h)) = self.test_instance(i, ray, t_min, t_best, cost) {
+            if let Some((t, h)) = self.test_instance(i, ray, t_min, t_best, time, cost) {
                 t_best = t;
                 best = Some(h);
             }
@@ -176,7 +269,8 @@ impl<'a> Accel<'a> {
             {
                 let prim = self.tlas.primitive_indices[state.primitive_id as usize];
                 let index = self.bounded[prim as usize];
-                if let Some((t, h)) = self.test_instance(index, ray, t_min, traverse_ray.tmax, cost)
+                if let Some((t, h)) =
+                    self.test_instance(index, ray, t_min, traverse_ray.tmax, time, cost)
                 {
                     traverse_ray.tmax = t;
                     best = Some(h);
@@ -186,13 +280,24 @@ impl<'a> Accel<'a> {
         best
     }
 
-    /// Whether anything lies along `ray` with `t_min < t < t_max` (shadow rays).
+    /// Whether anything lies along `ray` with `t_min < t < t_max` (shadow rays), every
+    /// instance at the frame's time (the shutter's opening).
     pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32, cost: &mut Cost) -> bool {
+        self.occluded_at(ray, t_min, t_max, 0.0, cost)
+    }
+
+    /// Whether anything lies along `ray` with `t_min < t < t_max`, moving instances placed at
+    /// shutter fraction `time` (`[0, 1]`).
+    pub fn occluded_at(
+        &self,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        time: f32,
+        cost: &mut Cost,
+    ) -> bool {
         for &i in &self.unbounded {
-            let inst = &self.instances[i as usize];
-            let shape = &self.shapes[inst.shape as usize];
-            cost.primitives += 1;
-            if shape.occluded(&inst.ray_to_object(ray), t_min, t_max, cost) {
+            if self.occludes(i, ray, t_min, t_max, time, cost) {
                 return true;
             }
         }
@@ -215,10 +320,8 @@ impl<'a> Accel<'a> {
                 },
                 {
                     let prim = self.tlas.primitive_indices[state.primitive_id as usize];
-                    let inst = &self.instances[self.bounded[prim as usize] as usize];
-                    let shape = &self.shapes[inst.shape as usize];
-                    cost.primitives += 1;
-                    if shape.occluded(&inst.ray_to_object(ray), t_min, t_max, cost) {
+                    let index = self.bounded[prim as usize];
+                    if self.occludes(index, ray, t_min, t_max, time, cost) {
                         hit = true;
                         break 'outer;
                     }

@@ -11,13 +11,16 @@
 //! shadow ray blocked by another shape skips the march. Ties of exactly equal `t` between two
 //! instances could go the other way.
 //!
+//! Packets are for frames that hold still: every instance is asked at the frame's time, so the
+//! renderer traces frames with moving instances (motion blur) one ray at a time.
+//!
 //! Nothing here allocates, locks or dispatches dynamically.
 
 use glam::UVec2;
 use obvhs::ray::Ray as BvhRay;
 
 use super::{Accel, Hit, positive_zeros};
-use crate::geometry::intersect::{Cost, Intersect};
+use crate::geometry::intersect::Cost;
 use crate::geometry::julia::{Julia, Query};
 use crate::geometry::ray::Ray;
 use crate::geometry::shape::Shape;
@@ -105,7 +108,7 @@ impl Accel<'_> {
             if self.defer(i, deferred) {
                 continue;
             }
-            if let Some((t, h)) = self.test_instance(i, ray, t_min, t_best, cost) {
+            if let Some((t, h)) = self.test_instance(i, ray, t_min, t_best, 0.0, cost) {
                 t_best = t;
                 best = Some(h);
             }
@@ -130,7 +133,7 @@ impl Accel<'_> {
                 let index = self.bounded[prim as usize];
                 if !self.defer(index, deferred)
                     && let Some((t, h)) =
-                        self.test_instance(index, ray, t_min, traverse_ray.tmax, cost)
+                        self.test_instance(index, ray, t_min, traverse_ray.tmax, 0.0, cost)
                 {
                     traverse_ray.tmax = t;
                     best = Some(h);
@@ -153,10 +156,7 @@ impl Accel<'_> {
             if self.defer(index, deferred) {
                 return false;
             }
-            let inst = &self.instances[index as usize];
-            let shape = &self.shapes[inst.shape as usize];
-            cost.primitives += 1;
-            shape.occluded(&inst.ray_to_object(ray), t_min, t_max, cost)
+            self.occludes(index, ray, t_min, t_max, 0.0, cost)
         };
         for &i in &self.unbounded {
             if blocks(i, cost, deferred) {
@@ -199,6 +199,7 @@ impl Accel<'_> {
         rays: &[Option<Ray>; PACKET],
         costs: &mut [Cost; PACKET],
     ) -> [Option<Hit>; PACKET] {
+        debug_assert!(!self.has_motion(), "packets are for frames that hold still");
         let mut best: [Option<Hit>; PACKET] = [None; PACKET];
         let mut deferred = [Deferred::EMPTY; PACKET];
         for l in 0..PACKET {
@@ -255,6 +256,7 @@ impl Accel<'_> {
         queries: &[Query; PACKET],
         costs: &mut [Cost; PACKET],
     ) -> [bool; PACKET] {
+        debug_assert!(!self.has_motion(), "packets are for frames that hold still");
         let mut blocked = [false; PACKET];
         let mut deferred = [Deferred::EMPTY; PACKET];
         for l in 0..PACKET {

@@ -466,6 +466,7 @@ impl Loader<'_> {
             transparent_background: r
                 .transparent_background
                 .unwrap_or(defaults.transparent_background),
+            shutter: r.shutter.map_or(defaults.shutter, |s| s as f32),
             ..defaults
         };
         // One validation for every source of settings; here its errors point at the key.
@@ -475,6 +476,7 @@ impl Loader<'_> {
                 Some(SettingsField::Samples) => "samples",
                 Some(SettingsField::MaxDepth) => "max_depth",
                 Some(SettingsField::AmbientOcclusion) => "ambient_occlusion",
+                Some(SettingsField::Shutter) => "shutter",
                 // Not settable in a file.
                 Some(SettingsField::Filter) | None => "",
             };

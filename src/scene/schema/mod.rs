@@ -480,6 +480,7 @@ fn render(b: &SchemaBuilder) -> Value {
                 "transparent_background",
                 defaulted(boolean(), json!(d.transparent_background)),
             ),
+            ("shutter", defaulted(number_within(0.0, 1.0), json!(0))),
         ],
         &[],
     )
