@@ -312,3 +312,4 @@ fn what_stands_still_costs_nothing() {
         film(&still, 0, 8, 0.0, 2).pixels()
     );
 }
+

@@ -10,12 +10,14 @@
 //! lerped; the translation is one of two interpolants, chosen per segment by which is closer to
 //! the true placement at the segment's middle ([`Motion::fit`]):
 //!
-//! - **lerp**, exact for an object moving along a straight line at constant speed while it
-//!   turns at constant speed about its own origin (a propeller on a moving plane);
+//! - **a cubic** (Hermite, with Catmull-Rom tangents: central differences of the neighbouring
+//!   keys, three-point one-sided ones at the ends), exact for an object moving at constant
+//!   speed or constant acceleration while it turns about its own origin (a propeller on a
+//!   moving plane, a thrown ball), and fourth-order accurate on smooth paths;
 //! - **the constant screw motion** joining the keys' rigid parts (the exponential of the se(3)
 //!   twist of `G_k⁻¹ G_{k+1}`; Murray, Li & Sastry 1994, §2.3), whose points move on helices
 //!   about the screw's axis: exact for a turn about any fixed axis, so for a child carried round
-//!   by a turning parent (a clock's hand on its pivot), where lerp cuts the arc's chord.
+//!   by a turning parent (a clock's hand on its pivot), which a cubic only approximates.
 //!
 //! The caller chooses the keys (how many, checked against the true motion between them); this
 //! module only interpolates them and bounds the swept volume. Evaluation ([`Motion::at`])
@@ -53,12 +55,13 @@ struct Segment {
     axis: Vec3A,
     /// The turn over the segment, in `[0, π]`.
     theta: f32,
-    /// Whether the translation follows the screw (else it is lerped).
+    /// Whether the translation follows the screw (else the cubic).
     screw: bool,
-    /// Screw: the twist's translational part `v` in the start's body frame. Lerp: the
+    /// Screw: the twist's translational part `v` in the start's body frame. Cubic: the
     /// translation's change over the segment, world space.
     v: Vec3A,
-    /// Screw: `a × v` and `a × (a × v)` (zero for lerp).
+    /// Screw: `a × v` and `a × (a × v)`. Cubic: the tangents (per segment) at the start and
+    /// the end, world space.
     av: Vec3A,
     aav: Vec3A,
     /// The stretch at the start and its change over the segment.
@@ -68,8 +71,8 @@ struct Segment {
 
 impl Segment {
     /// The segment from key `(q0, t0, p0)` to key `(q1, t1, p1)`; `screw` chooses the
-    /// translation's interpolant.
-    fn new(from: Key, to: Key, screw: bool) -> Segment {
+    /// translation's interpolant, `tangents` are the cubic's (per segment, world space).
+    fn new(from: Key, to: Key, screw: bool, tangents: [DVec3; 2]) -> Segment {
         let (q0, t0, p0) = from;
         let (q1, t1, p1) = to;
         let mut dq = q0.conjugate() * q1;
@@ -98,7 +101,7 @@ impl Segment {
             let av = axis.cross(v);
             (v, av, axis.cross(av))
         } else {
-            (t1 - t0, DVec3::ZERO, DVec3::ZERO)
+            (t1 - t0, tangents[0], tangents[1])
         };
         Segment {
             q0: q0.as_quat(),
@@ -139,7 +142,10 @@ impl Segment {
             };
             self.t0 + self.q0 * (self.v * s + self.av * c1 + self.aav * c2)
         } else {
-            self.t0 + self.v * s
+            // Hermite: T₀ + s² (3 − 2s) ΔT + s (1 − s)² m₀ − s² (1 − s) m₁.
+            let r = 1.0 - s;
+            self.t0 + self.v * (s * s * (3.0 - 2.0 * s)) + self.av * (s * r * r)
+                - self.aav * (s * s * r)
         };
         let rotation = Mat3A::from_quat(self.q0 * turn);
         let stretch = self.p0 + self.dp * s;
@@ -154,7 +160,7 @@ impl Segment {
 type Key = (DQuat, DVec3, DMat3);
 
 /// A placement over the shutter interval, `u ∈ [0, 1]` from its opening to its closing: keys at
-/// `u = k / (K − 1)`, slerp, lerped stretch and a screw or lerped translation between them.
+/// `u = k / (K − 1)`, slerp, lerped stretch and a screw or cubic translation between them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
     segments: Vec<Segment>,
@@ -174,7 +180,7 @@ pub fn placement_error(a: &DAffine3, b: &DAffine3, object: &Aabb) -> f64 {
 impl Motion {
     /// The motion through `keys`, placed at `u = k / (keys.len() − 1)`, fitted to `middles`
     /// (the true placement at the middle of each segment, `keys.len() − 1` of them): each
-    /// segment takes the translation interpolant (screw or lerp) that puts `object`'s corners
+    /// segment takes the translation interpolant (screw or cubic) that puts `object`'s corners
     /// closer to the middle's. Returns the motion and its error: the largest distance of a
     /// corner from its true place at a middle ([`placement_error`]). Consecutive keys are joined
     /// the shorter way round (a segment turns by at most a half turn), so the caller refines
@@ -201,17 +207,28 @@ impl Motion {
             let (r, p) = polar(&m.matrix3).ok_or(MotionError::Singular(k))?;
             parts.push((DQuat::from_mat3(&r).normalize(), m.translation, p));
         }
+        // Catmull-Rom tangents of the translations, per segment.
+        let t: Vec<DVec3> = parts.iter().map(|p| p.1).collect();
+        let n = t.len() - 1;
+        let tangent = |j: usize| match (j, n) {
+            (_, 1) => t[1] - t[0],
+            (0, _) => (4.0 * t[1] - 3.0 * t[0] - t[2]) * 0.5,
+            (j, n) if j == n => (3.0 * t[n] - 4.0 * t[n - 1] + t[n - 2]) * 0.5,
+            (j, _) => (t[j + 1] - t[j - 1]) * 0.5,
+        };
         let mut error = 0.0f64;
         let segments = parts
             .windows(2)
             .zip(middles)
-            .map(|(w, middle)| {
-                let [lerp, screw] = [false, true].map(|screw| {
-                    let seg = Segment::new(w[0], w[1], screw);
+            .enumerate()
+            .map(|(k, (w, middle))| {
+                let tangents = [tangent(k), tangent(k + 1)];
+                let [cubic, screw] = [false, true].map(|screw| {
+                    let seg = Segment::new(w[0], w[1], screw, tangents);
                     let e = placement_error(&seg.at(0.5).as_daffine3(), middle, object);
                     (seg, e)
                 });
-                let (seg, e) = if screw.1 < lerp.1 { screw } else { lerp };
+                let (seg, e) = if screw.1 < cubic.1 { screw } else { cubic };
                 error = error.max(e);
                 seg
             })
@@ -369,8 +386,8 @@ mod tests {
 
     /// The keys come back at their instants; between them a turn about a fixed axis (a child
     /// on a turning parent, sliding along the axis: a helix) is exact through the screw, a
-    /// straight line while turning about the object's own origin through lerp, and a motion
-    /// that is neither converges as the keys get denser.
+    /// parabola (or a line) while turning about the object's own origin through the cubic, and
+    /// a motion that is neither converges as the keys get denser.
     #[test]
     fn keys_are_joined_by_the_interpolant_that_fits() {
         let object = Aabb::new(Vec3A::splat(-0.5), Vec3A::splat(0.5));
@@ -385,15 +402,18 @@ mod tests {
                 * own
         };
         let line = |u: f64| {
-            DAffine3::from_translation(DVec3::new(3.0 * u, -u, 0.0))
+            DAffine3::from_translation(DVec3::new(3.0 * u, -u - 4.9 * u * u, 0.0))
                 * DAffine3::from_rotation_y(2.5 * u)
                 * DAffine3::from_scale(DVec3::new(1.0, 2.0, 1.0))
         };
         for (name, f) in [
             ("helix", &helix as &dyn Fn(f64) -> DAffine3),
-            ("line", &line),
+            ("parabola", &line),
         ] {
             for k in [2usize, 3, 5] {
+                if name == "parabola" && k == 2 {
+                    continue; // two keys give no curvature
+                }
                 let (motion, error) = fitted(f, k, &object);
                 assert_eq!(motion.segment_count(), k - 1);
                 assert!(error < 2e-5, "{name}, {k} keys: {error}");
@@ -406,7 +426,8 @@ mod tests {
                 }
             }
         }
-        // A turn about a sliding pivot is neither: the error shrinks about fourfold per halving.
+        // A turn about a sliding pivot is neither: the error shrinks at least fourfold per
+        // halving of the keys' spacing.
         let cycloid = |u: f64| {
             DAffine3::from_translation(DVec3::new(3.0 * u, 0.0, 0.0))
                 * DAffine3::from_rotation_z(2.0 * u)
@@ -414,7 +435,7 @@ mod tests {
         };
         let errors: Vec<f64> = [2, 3, 5, 9].map(|k| fitted(&cycloid, k, &object).1).to_vec();
         for w in errors.windows(2) {
-            assert!(w[1] < w[0] / 3.0 && w[1] > w[0] / 5.0, "{errors:?}");
+            assert!(w[1] < w[0] / 4.0, "{errors:?}");
         }
         // Slow turns use the series: still exact.
         let slow = |u: f64| DAffine3::from_rotation_z(1e-6 * u) * DAffine3::from_translation(DVec3::X);

@@ -428,6 +428,88 @@ mod tests {
         assert_eq!(mismatches, 0);
     }
 
+    /// Moving instances (every third one of the random scene, each turning and sliding over
+    /// the interval) are found at any shutter time as a brute-force test of every instance
+    /// placed at that time finds them: the tree's bounds hold them over the whole interval.
+    #[test]
+    fn moving_instances_are_found_at_any_time() {
+        use glam::{DAffine3, DQuat, DVec3};
+        let (shapes, instances) = scene();
+        let mut motions = Vec::new();
+        let moving: Vec<Instance> = instances
+            .iter()
+            .enumerate()
+            .map(|(i, inst)| {
+                if i % 3 != 1 {
+                    return *inst;
+                }
+                let start = inst.world_from_object().as_daffine3();
+                let k = i as u32;
+                let place = |u: f64| {
+                    DAffine3::from_rotation_translation(
+                        DQuat::from_rotation_y(3.0 * u * f64::from(rnd(k + 20))),
+                        DVec3::new(4.0 * u * f64::from(rnd(k + 21)), u, 0.0),
+                    ) * start
+                };
+                let keys = [place(0.0), place(0.5), place(1.0)];
+                let middles = [place(0.25), place(0.75)];
+                let object = shapes[inst.shape as usize].bounds().unwrap();
+                let (motion, _) =
+                    crate::geometry::motion::Motion::fit(&keys, &middles, &object).unwrap();
+                motions.push(motion);
+                inst.with_motion(motions.len() as u32 - 1)
+            })
+            .collect();
+        let accel = Accel::build_moving(&shapes, &moving, &motions);
+        assert!(accel.has_motion());
+        let mut hits_on_moving = 0;
+        for k in 0..3000u32 {
+            let time = rnd(k * 11 + 5);
+            let o = Vec3A::new(
+                rnd(k * 5) * 30.0 - 15.0,
+                rnd(k * 5 + 1) * 10.0 - 3.0,
+                rnd(k * 5 + 2) * 30.0 - 15.0,
+            );
+            let target = Vec3A::new(
+                rnd(k * 7) * 24.0 - 10.0,
+                rnd(k * 7 + 1) * 4.0 - 2.0,
+                rnd(k * 7 + 2) * 20.0 - 10.0,
+            );
+            let ray = Ray::new(o, target - o);
+            let got = accel.closest_hit_at(&ray, 0.0, f32::INFINITY, time, &mut Cost::default());
+            let mut best: Option<(f32, u32)> = None;
+            for i in 0..moving.len() {
+                let inst = accel.instance_at(i as u32, time).unwrap();
+                let h = shapes[inst.shape as usize].intersect(
+                    &inst.ray_to_object(&ray),
+                    0.0,
+                    f32::INFINITY,
+                    &mut Cost::default(),
+                );
+                if let Some(h) = h
+                    && best.is_none_or(|(t, _)| h.t < t)
+                {
+                    best = Some((h.t, i as u32));
+                }
+            }
+            match (got, best) {
+                (None, None) => {}
+                (Some(g), Some((t, i))) => {
+                    assert_eq!(g.instance, i, "ray {k}");
+                    assert!((g.t - t).abs() <= 1e-5 * t.max(1.0), "ray {k}");
+                    hits_on_moving += usize::from(i % 3 == 1);
+                }
+                _ => panic!("ray {k} at {time}: {got:?} against {best:?}"),
+            }
+            assert_eq!(
+                accel.occluded_at(&ray, 0.0, f32::INFINITY, time, &mut Cost::default()),
+                best.is_some(),
+                "ray {k}"
+            );
+        }
+        assert!(hits_on_moving > 100, "{hits_on_moving}");
+    }
+
     #[test]
     fn degenerate_instances_are_left_out_and_counted_work_grows() {
         let shapes = vec![Shape::Sphere(Sphere::new(1.0).unwrap())];

@@ -192,3 +192,108 @@ enum Fit {
     /// Singular somewhere in the interval: held at the frame's time.
     Hold,
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::geometry::motion::placement_error;
+
+    /// Motions of every kind the scene makes (a hand on a turning pivot, a ball on an
+    /// accelerating formula path turning by squad keys, a child sliding on a turning parent, an
+    /// aim at a moving target, a rigid body's baked tumble): at 400 instants of the interval
+    /// each fitted motion is within 1.5 × the tolerance of the true placement
+    /// ([`Scene::world_at_time`]), the checks at the middles between keys bounding it; and
+    /// what moves on one axis at constant speed needs the fewest keys.
+    #[test]
+    fn fitted_motions_follow_the_true_placements() {
+        let text = r#"
+[render]
+fps = 24
+frames = [0, 48]
+[simulation]
+gravity = [0, -9.81, 0]
+[camera]
+position = [0, 2, 9]
+look_at_object = "ball"
+[[objects]]
+name = "pivot"
+rotate = { axis_deg = [0, 0, -1], angle_deg = "720 * t" }
+[[objects]]
+name = "hand"
+parent = "pivot"
+shape = { box = { half_size = [0.02, 0.6, 0.02] } }
+translate = [0, 0.45, 0]
+[[objects]]
+name = "ball"
+shape = { sphere = { radius = 0.3 } }
+translate = "[3 * sin(8 * t), 5 * t^2, cos(5 * t)]"
+rotate = { interpolate = "squad", keys = [
+    { t = 0, quat_wxyz = [1, 0, 0, 0] },
+    { t = 0.2, quat_wxyz = [0, 1, 0, 0] },
+    { t = 0.5, quat_wxyz = [0, 0, 1, 0] },
+    { t = 1, quat_wxyz = [0.5, 0.5, 0.5, 0.5] } ] }
+[[objects]]
+name = "wheel"
+rotate = { axis_deg = [0, 1, 0], angle_deg = "2000 * t" }
+[[objects]]
+name = "rider"
+parent = "wheel"
+shape = { cone = { radius = 0.2, height = 0.5 } }
+translate = "[1 + 10 * t, 0, 0]"
+[[objects]]
+name = "pointer"
+shape = { cone = { radius = 0.1, height = 0.6 } }
+translate = [0, 3, 0]
+rotate = { look_at_object = "ball", up = [0, 0, 1] }
+[[objects]]
+name = "tumbler"
+shape = { box = { half_size = [0.1, 0.5, 0.2] } }
+translate = [0, 5, 0]
+[objects.body]
+mass = 1.0
+velocity = [1, 4, 0]
+angular_velocity_deg = [0, 1000, 30]
+"#;
+        let scene = Scene::from_text(text, Path::new("fit.toml")).unwrap();
+        let objects: Vec<usize> = (0..scene.objects.len())
+            .filter(|&o| scene.objects[o].shape.is_some())
+            .collect();
+        let shutter = 1.0;
+        let mut worst = 0.0f64;
+        for frame in [0u64, 7, 30] {
+            let world = scene.at_shutter(frame, 1.0, shutter).unwrap();
+            assert_eq!(world.instances.len(), objects.len());
+            assert_eq!(world.motions.len(), objects.len(), "everything moves");
+            assert!(world.camera_motion.is_some(), "the camera aims at the ball");
+            let t0 = scene.time_of(frame);
+            let span = f64::from(shutter) / scene.settings.fps;
+            for (i, inst) in world.instances.iter().enumerate() {
+                let motion = &world.motions[inst.motion().unwrap() as usize];
+                let object = scene.shapes[inst.shape as usize].bounds().unwrap();
+                let size = f64::from(inst.world_bounds(&object).diagonal().length());
+                let name = &scene.objects[objects[i]].name;
+                let mut mine = 0.0f64;
+                for k in 0..=400 {
+                    let u = f64::from(k) / 400.0;
+                    let truth = scene.world_at_time(objects[i], t0 + span * u).unwrap();
+                    let fitted = motion.at(u as f32).as_daffine3();
+                    let ratio = placement_error(&fitted, &truth, &object) / (TOLERANCE * size);
+                    worst = worst.max(ratio);
+                    mine = mine.max(ratio);
+                    assert!(ratio <= 1.5, "{name} at frame {frame}, u = {u}: {ratio}");
+                }
+                eprintln!(
+                    "{name} at frame {frame}: {} segments, {mine:.3} x the tolerance",
+                    motion.segment_count()
+                );
+                if name == "hand" {
+                    // A turn about a fixed pivot: the screw is exact at the coarsest level.
+                    assert_eq!(motion.segment_count(), 1 << MIN_LEVEL);
+                }
+            }
+        }
+        eprintln!("largest error between keys: {worst:.3} x the tolerance");
+    }
+}
