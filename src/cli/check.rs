@@ -38,9 +38,14 @@ pub fn check(plan: &CheckPlan, out: &mut dyn Write) -> Result<(), CliError> {
         t0,
         t1
     )?;
+    let shutter = if s.render.shutter > 0.0 {
+        format!(", shutter {}", s.render.shutter)
+    } else {
+        String::new()
+    };
     writeln!(
         out,
-        "  render     {}x{}, {} samples per pixel, max depth {}, seed {}",
+        "  render     {}x{}, {} samples per pixel, max depth {}, seed {}{shutter}",
         s.render.width, s.render.height, s.render.samples, s.render.max_depth, s.render.seed
     )?;
     writeln!(out, "  output     {}", s.output)?;
