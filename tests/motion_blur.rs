@@ -268,7 +268,11 @@ fn open_shutter_frames_are_deterministic() {
         pool.install(|| {
             let e = pipeline::evaluate(&scene, 5, settings).unwrap();
             assert!(settings.shutter == 0.0 || !e.world.motions.is_empty());
-            render(&e.shapes, &e.world, settings).unwrap().0.pixels().to_vec()
+            render(&e.shapes, &e.world, settings)
+                .unwrap()
+                .0
+                .pixels()
+                .to_vec()
         })
     };
     let one = render_on(1, &settings);
@@ -283,7 +287,10 @@ fn open_shutter_frames_are_deterministic() {
     let world = scene.at_aspect(5, 96.0 / 54.0).unwrap();
     assert!(world.motions.is_empty() && world.camera_motion.is_none());
     let shapes = scene.shapes_at(5, &world.camera, 54).unwrap();
-    assert_eq!(render(&shapes, &world, &closed).unwrap().0.pixels(), &sharp[..]);
+    assert_eq!(
+        render(&shapes, &world, &closed).unwrap().0.pixels(),
+        &sharp[..]
+    );
 }
 
 /// Only what moves gets a motion; a frame where nothing moves renders the same with the
@@ -312,4 +319,3 @@ fn what_stands_still_costs_nothing() {
         film(&still, 0, 8, 0.0, 2).pixels()
     );
 }
-

@@ -315,7 +315,11 @@ fn polar(m: &DMat3) -> Option<(DMat3, DMat3)> {
         let inv_t = x.inverse().transpose();
         let (nx, ni) = (frobenius(&x), frobenius(&inv_t));
         let gamma = (ni / nx).sqrt();
-        let gamma = if (gamma - 1.0).abs() > 1e-3 { gamma } else { 1.0 };
+        let gamma = if (gamma - 1.0).abs() > 1e-3 {
+            gamma
+        } else {
+            1.0
+        };
         let next = (x * gamma + inv_t * (1.0 / gamma)) * 0.5;
         let change = frobenius(&(next - x));
         x = next;
@@ -345,7 +349,10 @@ mod tests {
 
     fn close(a: &Affine3A, b: &DAffine3, tol: f32) -> bool {
         let b = b.as_affine3a();
-        (a.matrix3 - b.matrix3).to_cols_array().iter().all(|d| d.abs() < tol)
+        (a.matrix3 - b.matrix3)
+            .to_cols_array()
+            .iter()
+            .all(|d| d.abs() < tol)
             && (a.translation - b.translation).abs().max_element() < tol
     }
 
@@ -433,12 +440,15 @@ mod tests {
                 * DAffine3::from_rotation_z(2.0 * u)
                 * own
         };
-        let errors: Vec<f64> = [2, 3, 5, 9].map(|k| fitted(&cycloid, k, &object).1).to_vec();
+        let errors: Vec<f64> = [2, 3, 5, 9]
+            .map(|k| fitted(&cycloid, k, &object).1)
+            .to_vec();
         for w in errors.windows(2) {
             assert!(w[1] < w[0] / 4.0, "{errors:?}");
         }
         // Slow turns use the series: still exact.
-        let slow = |u: f64| DAffine3::from_rotation_z(1e-6 * u) * DAffine3::from_translation(DVec3::X);
+        let slow =
+            |u: f64| DAffine3::from_rotation_z(1e-6 * u) * DAffine3::from_translation(DVec3::X);
         let (motion, _) = fitted(&slow, 2, &object);
         assert!(close(&motion.at(0.5), &slow(0.5), 1e-6));
         // Too few keys, a singular key.
@@ -477,8 +487,7 @@ mod tests {
                 DAffine3::from_scale_rotation_translation(
                     DVec3::new(0.5 + r(10 + j), 0.5 + r(20 + j), 0.5 + r(30 + j)),
                     DQuat::from_axis_angle(
-                        DVec3::new(r(40 + j) - 0.5, r(50 + j) - 0.5, r(60 + j) - 0.5)
-                            .normalize(),
+                        DVec3::new(r(40 + j) - 0.5, r(50 + j) - 0.5, r(60 + j) - 0.5).normalize(),
                         3.0 * r(70 + j) * j as f64,
                     ),
                     DVec3::new(r(80 + j), r(90 + j), r(95 + j)) * 4.0 * j as f64,

@@ -100,15 +100,22 @@ impl Integrator<'_> {
             return 1.0;
         };
         let inst = &self.frame.instances[hit.instance as usize];
-        let moved;
-        let inst = if inst.motion().is_some() {
-            let Some(placed) = self.accel.instance_at(hit.instance, time) else {
-                return 1.0;
-            };
-            moved = placed;
-            &moved
-        } else {
-            inst
+        if inst.motion().is_some() {
+            return self.moving_shape_occlusion(hit, time);
+        }
+        let normal =
+            (inst.world_from_object().matrix3.transpose() * hit.normal).normalize_or_zero();
+        shape.ambient_occlusion(hit.object_point, normal)
+    }
+
+    /// [`Self::shape_occlusion`] of a moving instance, placed at `time`: out of line.
+    #[inline(never)]
+    fn moving_shape_occlusion(&self, hit: &Hit, time: f32) -> f32 {
+        let (Some(shape), Some(inst)) = (
+            self.accel.shape_of(hit.instance),
+            self.accel.instance_at(hit.instance, time),
+        ) else {
+            return 1.0;
         };
         let normal =
             (inst.world_from_object().matrix3.transpose() * hit.normal).normalize_or_zero();

@@ -272,7 +272,11 @@ fn render_with(
             for s in 0..n {
                 let mut first: [Option<FirstHit>; PACKET] = [None; PACKET];
                 let radiance: [Vec3; PACKET] = if packets {
-                    let times: [f32; PACKET] = std::array::from_fn(|l| time(&keys[l], s));
+                    let times: [f32; PACKET] = if timed {
+                        std::array::from_fn(|l| time(&keys[l], s))
+                    } else {
+                        [0.0; PACKET]
+                    };
                     let rays: [Option<Ray>; PACKET] = std::array::from_fn(|l| {
                         (l < m).then(|| camera_ray(x0 + l, &keys[l], s, times[l]))
                     });

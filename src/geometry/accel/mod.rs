@@ -177,14 +177,42 @@ impl<'a> Accel<'a> {
         cost: &mut Cost,
     ) -> Option<(f32, Hit)> {
         let inst = &self.instances[index as usize];
-        let moved;
-        let inst = match self.moved(inst, time) {
-            None => inst,
-            Some(placed) => {
-                moved = placed?;
-                &moved
-            }
-        };
+        if inst.motion().is_some() {
+            return self.test_moving(index, ray, t_min, t_max, time, cost);
+        }
+        self.test_placed(index, inst, ray, t_min, t_max, cost)
+    }
+
+    /// [`Accel::test_instance`] of a moving instance, placed at `time` first: out of line, so
+    /// that instances holding still pay one branch.
+    #[inline(never)]
+    fn test_moving(
+        &self,
+        index: u32,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        time: f32,
+        cost: &mut Cost,
+    ) -> Option<(f32, Hit)> {
+        let inst = &self.instances[index as usize];
+        match self.moved(inst, time) {
+            None => self.test_placed(index, inst, ray, t_min, t_max, cost),
+            Some(placed) => self.test_placed(index, &placed?, ray, t_min, t_max, cost),
+        }
+    }
+
+    /// Instance `index`, placed as `inst`, against `ray`.
+    #[inline(always)]
+    fn test_placed(
+        &self,
+        index: u32,
+        inst: &Instance,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        cost: &mut Cost,
+    ) -> Option<(f32, Hit)> {
         let shape = &self.shapes[inst.shape as usize];
         cost.primitives += 1;
         let object_ray = inst.ray_to_object(ray);
@@ -213,18 +241,33 @@ impl<'a> Accel<'a> {
         cost: &mut Cost,
     ) -> bool {
         let inst = &self.instances[index as usize];
-        let moved;
-        let inst = match self.moved(inst, time) {
-            None => inst,
-            Some(None) => return false,
-            Some(Some(placed)) => {
-                moved = placed;
-                &moved
-            }
-        };
+        if inst.motion().is_some() {
+            return self.occludes_moving(inst, ray, t_min, t_max, time, cost);
+        }
         let shape = &self.shapes[inst.shape as usize];
         cost.primitives += 1;
         shape.occluded(&inst.ray_to_object(ray), t_min, t_max, cost)
+    }
+
+    /// [`Accel::occludes`] of a moving instance, out of line.
+    #[inline(never)]
+    fn occludes_moving(
+        &self,
+        inst: &Instance,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        time: f32,
+        cost: &mut Cost,
+    ) -> bool {
+        let placed = match self.moved(inst, time) {
+            None => *inst,
+            Some(None) => return false,
+            Some(Some(placed)) => placed,
+        };
+        let shape = &self.shapes[placed.shape as usize];
+        cost.primitives += 1;
+        shape.occluded(&placed.ray_to_object(ray), t_min, t_max, cost)
     }
 
     /// The closest hit along `ray` with `t_min < t < t_max`, every instance at the frame's

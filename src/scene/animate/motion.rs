@@ -156,8 +156,9 @@ impl Scene {
                 }
                 let at = |j: u32| samples[&j][c];
                 let keys: Vec<DAffine3> = (0..=1u32 << level).map(|k| at(k * step)).collect();
-                let middles: Vec<DAffine3> =
-                    (0..1u32 << level).map(|k| at(k * step + step / 2)).collect();
+                let middles: Vec<DAffine3> = (0..1u32 << level)
+                    .map(|k| at(k * step + step / 2))
+                    .collect();
                 fits[c] = match Motion::fit(&keys, &middles, &cand.object) {
                     Err(_) => Fit::Hold,
                     Ok((motion, error)) if error <= cand.tolerance => Fit::Done(motion),
@@ -295,5 +296,34 @@ angular_velocity_deg = [0, 1000, 30]
             }
         }
         eprintln!("largest error between keys: {worst:.3} x the tolerance");
+    }
+
+    /// What exact evaluation per sample would cost: placing the whole hierarchy of
+    /// `scenes/motion_blur.toml` at one instant (`cargo test --release --lib
+    /// time_of_an_instant -- --ignored --nocapture`), against fitting a frame's motions.
+    #[test]
+    #[ignore]
+    fn time_of_an_instant() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/motion_blur.toml");
+        let scene = Scene::load(&path).unwrap();
+        let n = 20_000;
+        let start = std::time::Instant::now();
+        for k in 0..n {
+            std::hint::black_box(scene.world_at_time(0, f64::from(k) * 1e-5).unwrap());
+        }
+        let instant = start.elapsed() / n;
+        let start = std::time::Instant::now();
+        for frame in 0..48 {
+            std::hint::black_box(scene.at_shutter(frame, 16.0 / 9.0, 0.5).unwrap());
+        }
+        let with = start.elapsed() / 48;
+        let start = std::time::Instant::now();
+        for frame in 0..48 {
+            std::hint::black_box(scene.at_shutter(frame, 16.0 / 9.0, 0.0).unwrap());
+        }
+        let without = start.elapsed() / 48;
+        eprintln!(
+            "one instant: {instant:?}; a frame with its motions: {with:?}, without: {without:?}"
+        );
     }
 }
