@@ -307,7 +307,7 @@ fn frobenius(m: &DMat3) -> f64 {
 /// (‖X⁻¹‖_F / ‖X‖_F)^½`, unscaled once close. `None` when `m` is singular or not finite.
 fn polar(m: &DMat3) -> Option<(DMat3, DMat3)> {
     let scale = frobenius(m);
-    if !(m.is_finite() && scale > 0.0) || !(m.determinant().abs() > 1e-12 * scale.powi(3)) {
+    if !(m.is_finite() && scale > 0.0 && m.determinant().abs() > 1e-12 * scale.powi(3)) {
         return None;
     }
     let mut x = *m;

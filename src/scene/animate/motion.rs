@@ -145,9 +145,8 @@ impl Scene {
             }
             let step = 1u32 << (DEPTH - level);
             for j in (step / 2..1 << DEPTH).step_by(step as usize) {
-                if !samples.contains_key(&j) {
-                    let s = sample_at(j, &candidates)?;
-                    samples.insert(j, s);
+                if let std::collections::btree_map::Entry::Vacant(e) = samples.entry(j) {
+                    e.insert(sample_at(j, &candidates)?);
                 }
             }
             for (c, cand) in candidates.iter().enumerate() {
