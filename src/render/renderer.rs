@@ -220,7 +220,10 @@ fn render_with(
         return Err(RenderError::Cancelled);
     }
     let build_start = Instant::now();
-    let accel = Accel::build(shapes, &frame.instances);
+    let accel = Accel::build_moving(shapes, &frame.instances, &frame.motions);
+    // Moving instances are placed per ray at the sample's time: one ray at a time.
+    let packets = packets && frame.motions.is_empty();
+    let timed = frame.moves();
     let accel_build = build_start.elapsed();
 
     let (w, h) = (settings.width as usize, settings.height as usize);
@@ -260,17 +263,30 @@ fn render_with(
         let mut estimates = 0u64;
         let n = settings.samples;
         let inv_n = 1.0 / n as f32;
+        // The sample's instant in the shutter interval, stratified over the pixel's samples;
+        // not drawn while nothing moves, so such frames keep their pixels.
+        let time = |key: &SampleKey, s: u32| {
+            if timed {
+                key.stratified1(s, n, dims::TIME)
+            } else {
+                0.0
+            }
+        };
         // A sample's ray and, when a pattern can use it, its differential: the rays through the
-        // image positions `step` pixels right and down, with the same lens sample.
-        let camera_ray = |x: usize, key: &SampleKey, s: u32| {
+        // image positions `step` pixels right and down, with the same lens sample and instant.
+        let camera_ray = |x: usize, key: &SampleKey, s: u32, time: f32| {
             let offset = filter_offset(settings.filter, key.stratified2(s, n, dims::PIXEL));
             let film = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset;
             let ndc = Vec2::new(2.0 * film.x / w as f32 - 1.0, 1.0 - 2.0 * film.y / h as f32);
             let lens = key.stratified2(s, n, dims::LENS);
-            let ray = frame.camera.ray(ndc, lens);
+            let camera = match &frame.camera_motion {
+                None => frame.camera,
+                Some(m) => frame.camera.placed_at(m.at(time)),
+            };
+            let ray = camera.ray(ndc, lens);
             let diff = differentials.then(|| RayDifferential {
-                x: frame.camera.ray(ndc + Vec2::new(ndc_step.x, 0.0), lens),
-                y: frame.camera.ray(ndc - Vec2::new(0.0, ndc_step.y), lens),
+                x: camera.ray(ndc + Vec2::new(ndc_step.x, 0.0), lens),
+                y: camera.ray(ndc - Vec2::new(0.0, ndc_step.y), lens),
             });
             (ray, diff)
         };
@@ -286,10 +302,15 @@ fn render_with(
             for s in 0..n {
                 let mut first: [Option<FirstHit>; PACKET] = [None; PACKET];
                 let radiance: [Vec3; PACKET] = if packets {
+                    let times: [f32; PACKET] = if timed {
+                        std::array::from_fn(|l| time(&keys[l], s))
+                    } else {
+                        [0.0; PACKET]
+                    };
                     let mut diffs: [Option<RayDifferential>; PACKET] = [None; PACKET];
                     let rays: [Option<Ray>; PACKET] = std::array::from_fn(|l| {
                         (l < m).then(|| {
-                            let (ray, diff) = camera_ray(x0 + l, &keys[l], s);
+                            let (ray, diff) = camera_ray(x0 + l, &keys[l], s, times[l]);
                             diffs[l] = diff;
                             ray
                         })
@@ -301,6 +322,7 @@ fn render_with(
                         PathState {
                             key: &keys[l],
                             sample: s,
+                            time: times[l],
                             cost,
                             counts,
                         }
@@ -316,10 +338,12 @@ fn render_with(
                         if l >= m {
                             return Vec3::ZERO;
                         }
-                        let (ray, diff) = camera_ray(x0 + l, &keys[l], s);
+                        let time = time(&keys[l], s);
+                        let (ray, diff) = camera_ray(x0 + l, &keys[l], s, time);
                         let mut path = PathState {
                             key: &keys[l],
                             sample: s,
+                            time,
                             cost: &mut costs[l],
                             counts: &mut counts,
                         };
