@@ -119,7 +119,7 @@ mod tests {
             (f.dp_dy - Vec3A::new(0.0, 0.0, 0.4)).length() < 1e-6,
             "{f:?}"
         );
-        assert_eq!(f.half_extent(), Vec3A::new(0.2, 0.0, 0.4));
+        assert!((f.half_extent() - Vec3A::new(0.2, 0.0, 0.4)).length() < 1e-6);
     }
 
     #[test]
