@@ -1,7 +1,8 @@
-//! One model written as OBJ, binary and ASCII STL, and PLY in its three encodings, rendered
+//! One model written as OBJ, binary and ASCII STL, PLY in its three encodings and glTF (a
+//! data URI, an external buffer, a GLB, under a two-node hierarchy), rendered
 //! through `inbetween render` as a user renders it: every frame has the same pixels (flat
 //! shading, the same triangles in the same order, coordinates exact in every encoding). A PLY
-//! with vertex colours renders the same and prints a note; `turntable` takes STL and PLY.
+//! with vertex colours renders the same and prints a note; `turntable` takes STL, PLY and glTF.
 
 mod common;
 use common::*;
@@ -116,6 +117,36 @@ fn ply(big: Option<bool>, colours: bool) -> Vec<u8> {
     out
 }
 
+/// The model as glTF: `(file name, bytes)` of a `.gltf` with a data URI, a `.gltf` with an
+/// external buffer (and that buffer), and a `.glb`; the mesh on a node moved by a translation,
+/// under a parent that moves it back, so the flattening composes the hierarchy exactly.
+fn gltf_files() -> Vec<(String, Vec<u8>)> {
+    let mut w = gltf_writer::GltfWriter::new();
+    let faces: Vec<[u16; 3]> = FACES.iter().map(|f| f.map(|i| i as u16)).collect();
+    let moved: Vec<[f32; 3]> = VERTICES
+        .iter()
+        .map(|v| [v[0] - 2.0, v[1], v[2] + 4.0])
+        .collect();
+    let mesh = w.mesh(&moved, &faces, None);
+    w.push(
+        "nodes",
+        serde_json::json!({ "name": "parent", "translation": [1.0, 0.0, -4.0], "children": [1] }),
+    );
+    w.push(
+        "nodes",
+        serde_json::json!({ "name": "tetra", "mesh": mesh, "translation": [1.0, 0.0, 0.0] }),
+    );
+    w.push("scenes", serde_json::json!({ "nodes": [0] }));
+    w.doc["scene"] = serde_json::json!(0);
+    let (external, bin) = w.gltf_external("tetra%20data.bin");
+    vec![
+        ("tetra.gltf".into(), w.gltf_embedded().into_bytes()),
+        ("tetra_external.gltf".into(), external.into_bytes()),
+        ("tetra data.bin".into(), bin),
+        ("tetra.GLB".into(), w.glb()),
+    ]
+}
+
 fn scene(model: &str) -> String {
     format!(
         r#"[render]
@@ -168,9 +199,15 @@ fn the_same_model_in_every_format_renders_the_same_pixels() {
         ("tetra_be.Ply", ply(Some(true), false)),
         ("tetra_colours.ply", ply(Some(true), true)),
     ];
+    let mut models: Vec<(String, Vec<u8>)> =
+        models.into_iter().map(|(n, b)| (n.to_owned(), b)).collect();
+    models.extend(gltf_files());
     let mut frames = Vec::new();
     for (name, bytes) in &models {
         std::fs::write(dir.join(name), bytes).unwrap();
+        if name.ends_with(".bin") {
+            continue;
+        }
         let scene_file = dir.write(&format!("{name}.toml"), &scene(name));
         let out = dir.join(&format!("out_{name}"));
         let (code, stdout, err) = go("render", &[s(&scene_file), "--out", s(&out)]);
@@ -201,10 +238,12 @@ fn the_same_model_in_every_format_renders_the_same_pixels() {
 fn turntable_takes_stl_and_ply_and_refuses_other_extensions() {
     let dir = TempDir::new("mesh-formats-turntable");
     let mut saved = Vec::new();
+    let glb = gltf_files().pop().unwrap().1;
     for (name, bytes) in [
         ("t.obj", obj().into_bytes()),
         ("t.stl", stl_binary()),
         ("t.ply", ply(Some(true), false)),
+        ("t.glb", glb),
     ] {
         let model = dir.join(name);
         std::fs::write(&model, bytes).unwrap();
@@ -218,11 +257,12 @@ fn turntable_takes_stl_and_ply_and_refuses_other_extensions() {
     }
     assert_eq!(saved[0], saved[1]);
     assert_eq!(saved[0], saved[2]);
+    assert_eq!(saved[0], saved[3]);
     let off = dir.write("t.off", "OFF\n");
     let (code, _, err) = go(
         "turntable",
         &[s(&off), "--save-scene", s(&dir.join("x.toml"))],
     );
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains(".obj, .stl or .ply"), "{err}");
+    assert!(err.contains(".obj, .stl, .ply, .gltf or .glb"), "{err}");
 }

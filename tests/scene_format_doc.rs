@@ -381,6 +381,10 @@ fn constants() -> BTreeMap<&'static str, Vec<f64>> {
             vec![inbetween::import::bvh::MAX_BVH_BYTES as f64],
         ),
         (
+            "MAX_GLTF_BYTES",
+            vec![inbetween::geometry::gltf::MAX_GLTF_BYTES as f64],
+        ),
+        (
             "MAX_BVH_JOINTS",
             vec![inbetween::import::bvh::MAX_BVH_JOINTS as f64],
         ),

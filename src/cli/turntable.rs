@@ -38,7 +38,7 @@ pub struct TurntablePlan {
 /// `inbetween turntable`'s flags.
 #[derive(Debug, clap::Args)]
 pub struct TurntableArgs {
-    /// The model (.obj, .stl or .ply).
+    /// The model (.obj, .stl, .ply, .gltf or .glb).
     pub model: PathBuf,
     /// Frames in the revolution.
     #[arg(long, default_value_t = Turntable::default().frames)]

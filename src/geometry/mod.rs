@@ -3,6 +3,7 @@
 //! or files (ARCHITECTURE.md, layer 1).
 
 pub mod accel;
+pub mod gltf;
 pub mod instance;
 pub mod intersect;
 pub mod julia;

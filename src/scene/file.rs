@@ -58,7 +58,8 @@ pub struct SceneFile {
     /// only).
     #[serde(default)]
     pub variables: BTreeMap<String, ScalarFile>,
-    pub camera: CameraFile,
+    /// Required unless an `[[imports]]` glTF file brings a camera (the scene's wins).
+    pub camera: Option<CameraFile>,
     #[serde(default)]
     pub lights: Vec<LightFile>,
     #[serde(default)]
@@ -79,12 +80,13 @@ pub struct SceneFile {
 }
 
 /// `[[imports]]`: a BVH motion-capture file turned into objects (one empty per joint and End
-/// Site, named `NAME/joint`, with keyframe tracks; bones drawn with `skeleton = true`), as
-/// `crate::scene::import` describes.
+/// Site, named `NAME/joint`, with keyframe tracks; bones drawn with `skeleton = true`), or a
+/// glTF 2.0 file's nodes (objects `NAME/node` with their meshes, materials, animation, and the
+/// file's cameras and lights), as `crate::scene::import` describes.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ImportFile {
-    /// The file, relative to the scene file's folder (`.bvh`).
+    /// The file, relative to the scene file's folder (`.bvh`, `.gltf` or `.glb`).
     pub path: String,
     /// The prefix of the imported objects' names: `"walker"` gives `"walker/Hips"`.
     pub name: String,
@@ -103,6 +105,20 @@ pub struct ImportFile {
     pub material: Option<String>,
     /// An object that carries the imported roots (default: the world).
     pub parent: Option<String>,
+    /// glTF: the animation to play, by name or index (default the file's first).
+    pub animation: Option<NameOrIndex>,
+    /// glTF: add the file's punctual lights to the scene's (default `true`).
+    pub lights: Option<bool>,
+    /// glTF: use the file's first camera when the scene has no `[camera]` (default `true`).
+    pub camera: Option<bool>,
+}
+
+/// A name or a 0-based index (`animation = "Walk"` or `animation = 0`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum NameOrIndex {
+    Index(u64),
+    Name(String),
 }
 
 /// `[[ik]]`: a chain of objects (root first, each the parent of the next) whose rotations are
@@ -537,6 +553,11 @@ pub enum ShapeFile {
         /// Relative to the scene file's folder.
         path: String,
         smooth: Option<bool>,
+        /// glTF: this mesh of the file only (0-based), untransformed; default every mesh of
+        /// its scene flattened under the nodes' transforms.
+        gltf_mesh: Option<u64>,
+        /// glTF: this primitive of `gltf_mesh` only (default all of them).
+        gltf_primitive: Option<u64>,
     },
     /// The quaternion Julia set `z <- z^2 + c`, sliced to 3D (ARCHITECTURE.md: Contracts, the scene file).
     Julia(Box<JuliaFile>),

@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+pub mod gltf_writer;
+
 pub const BIN: &str = env!("CARGO_BIN_EXE_inbetween");
 
 /// A fresh folder under the temporary folder, removed when dropped.

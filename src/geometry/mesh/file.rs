@@ -1,11 +1,12 @@
 //! The one place mesh files are opened ([`Mesh::from_file`]): the format chosen by the file's
-//! extension (`.obj`, `.stl`, `.ply`, any case), the size limit, and what a loader has to say
+//! extension (`.obj`, `.stl`, `.ply`, `.gltf`, `.glb`, any case), the size limit, and what a loader has to say
 //! about a file it read but could not use all of (PLY vertex colours), returned as notes.
 
 use std::io::Read;
 use std::path::Path;
 
-use super::{Mesh, MeshError, stl};
+use super::{GltfPart, Mesh, MeshError, stl};
+use crate::geometry::gltf::GltfFile;
 
 /// The largest mesh file [`Mesh::from_file`] reads, in bytes (1 GiB: tens of millions of
 /// triangles), whatever its format.
@@ -20,11 +21,14 @@ pub enum MeshFormat {
     Stl,
     /// PLY (`.ply`), ASCII or binary of either byte order.
     Ply,
+    /// glTF 2.0 (`.gltf` or `.glb`): every mesh of its scene, flattened under the nodes'
+    /// transforms ([`GltfPart::Scene`]).
+    Gltf,
 }
 
 impl MeshFormat {
     /// The extensions read, as messages list them.
-    pub const EXTENSIONS: &'static str = ".obj, .stl or .ply";
+    pub const EXTENSIONS: &'static str = ".obj, .stl, .ply, .gltf or .glb";
 
     /// The format of `path` by its extension, compared without case; `None` for any other.
     pub fn of_path(path: &Path) -> Option<MeshFormat> {
@@ -33,6 +37,7 @@ impl MeshFormat {
             "obj" => MeshFormat::Obj,
             "stl" => MeshFormat::Stl,
             "ply" => MeshFormat::Ply,
+            "gltf" | "glb" => MeshFormat::Gltf,
             _ => return None,
         })
     }
@@ -55,7 +60,7 @@ impl Mesh {
     ///
     /// # Errors
     ///
-    /// [`MeshError`], naming the path: an extension other than the three
+    /// [`MeshError`], naming the path: an extension other than the five
     /// ([`MeshError::Extension`]); the file cannot be read or is larger than
     /// [`MAX_OBJ_BYTES`]; it does not parse (with the line, for text); the mesh is invalid as in
     /// [`Mesh::from_triangles`] (no faces, non-finite coordinates, indices out of range).
@@ -67,6 +72,10 @@ impl Mesh {
             MeshFormat::Obj => Mesh::from_obj(path, smooth)?,
             MeshFormat::Stl => Mesh::from_stl(path, smooth)?,
             MeshFormat::Ply => return Mesh::from_ply(path, smooth),
+            MeshFormat::Gltf => {
+                let file = GltfFile::open(path)?;
+                return Mesh::from_gltf_file(&file, smooth, GltfPart::Scene);
+            }
         };
         Ok(LoadedMesh {
             mesh,

@@ -35,6 +35,7 @@ use super::intersect::{Aabb, SurfaceHit};
 /// Meshes whose vertices move per frame (cloth, ropes), refit or rebuilt.
 pub mod deform;
 mod file;
+mod gltf;
 mod obj;
 mod ply;
 mod stl;
@@ -44,6 +45,7 @@ pub(in crate::geometry) mod traverse;
 pub mod tube;
 
 pub use file::{LoadedMesh, MAX_OBJ_BYTES, MeshFormat};
+pub use gltf::{GltfPart, Primitive, local_matrix, primitive, world_transforms};
 pub use stl::StlError;
 
 /// The largest coordinate magnitude a mesh vertex may have. Beyond it the products in the
@@ -99,6 +101,9 @@ pub enum MeshError {
         #[source]
         source: crate::geometry::ply::PlyError,
     },
+    /// A glTF file that cannot be read or holds no usable triangles (the error names it).
+    #[error(transparent)]
+    Gltf(#[from] crate::geometry::gltf::GltfError),
     #[error(
         "mesh file {}: unknown extension (expected {})",
         path.display(),

@@ -13,12 +13,14 @@
 //!   approximating;
 //! - `spline`: the C2 interpolating spline of [`super::rotation_spline`];
 //! - `minimal-acceleration`: the interpolating curve of least `∫|α|²` of
-//!   [`super::minimal_acceleration`] (Ramamoorthi & Barr 1997).
+//!   [`super::minimal_acceleration`] (Ramamoorthi & Barr 1997);
+//! - `hermite`: glTF 2.0's `CUBICSPLINE` for rotations (Appendix C): the cubic Hermite spline
+//!   of the four quaternion components with explicit tangents, normalized.
 //!
 //! Keys are hemisphere-aligned before any curve is built, so no segment takes the long way round
-//! by accident.
+//! by accident; except `hermite`, whose keys and tangents are used as given (as glTF says).
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec3, DVec4};
 use thiserror::Error;
 
 use super::euler::{EulerSeq, euler_from_quat, euler_lerp, euler_to_quat};
@@ -28,6 +30,7 @@ use super::named::named_enum;
 use super::quat::{SlerpArc, align_hemispheres, exp, log, nlerp, slerp_unchecked};
 use super::rotation::{RotationError, matrix_lerp, quat_from_rotation_matrix};
 use super::rotation_spline::{EndCondition, RotationSpline, SplineError};
+use super::vector::{VectorCurve, VectorKey, VectorMode};
 
 named_enum! {
     /// How a rotation track interpolates between its keys. The names are the scene file's.
@@ -57,6 +60,9 @@ named_enum! {
         /// Through every key with the least `∫|α|²` (Barr et al. 1992, Ramamoorthi & Barr
         /// 1997): C2, natural ends, never bending more than `spline`.
         MinimalAcceleration = "minimal-acceleration",
+        /// Cubic Hermite of the quaternion's four components with the keys' own tangents (per
+        /// second), normalized: glTF `CUBICSPLINE` (built by [`RotationCurve::hermite`]).
+        Hermite = "hermite",
     }
 }
 
@@ -168,6 +174,11 @@ pub enum CurveError {
     },
     #[error(transparent)]
     Spline(#[from] SplineError),
+    /// A `hermite` curve built without its tangents, or with bad ones.
+    #[error("hermite: {0}")]
+    Hermite(#[from] super::vector::CurveError),
+    #[error("a hermite rotation curve needs the keys' tangents (RotationCurve::hermite)")]
+    HermiteWithoutTangents,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -192,6 +203,8 @@ enum Data {
     BSpline(Vec<(DQuat, [DVec3; 3])>),
     Spline(RotationSpline),
     MinimalAcceleration(MinimalAccelerationSpline),
+    /// The components `(x, y, z, w)` as a Hermite vector curve; normalized when evaluated.
+    Hermite(VectorCurve<DVec4>),
 }
 
 /// A rotation curve over keys at strictly increasing times. Segment `i` runs from key `i` to key
@@ -434,6 +447,34 @@ impl RotationCurve {
         Ok(Self { mode, data })
     }
 
+    /// glTF `CUBICSPLINE` for rotations (glTF 2.0 Appendix C): on segment `i` with
+    /// `h = t_{i+1} − t_i`, `q(u) = normalize((2u³−3u²+1) q_i + (u³−2u²+u) h b_i + (−2u³+3u²)
+    /// q_{i+1} + (u³−u²) h a_{i+1})` with `b_i` key `i`'s out-tangent and `a_{i+1}` key `i+1`'s
+    /// in-tangent, per second, component by component. The keys `(value, in, out)` are used as
+    /// given: no normalization and no hemisphere alignment before the sum. `u = 0` gives
+    /// `q_i / |q_i|`.
+    ///
+    /// # Errors
+    ///
+    /// Bad key times, a non-finite value or tangent, or a zero key.
+    pub fn hermite(times: &[f64], keys: &[(DQuat, DQuat, DQuat)]) -> Result<Self, CurveError> {
+        let v = |q: DQuat| DVec4::new(q.x, q.y, q.z, q.w);
+        if let Some(index) = keys.iter().position(|k| k.0.length_squared() == 0.0) {
+            return Err(CurveError::BadKey {
+                index,
+                source: RotationError::ZeroQuaternion,
+            });
+        }
+        let vk: Vec<VectorKey<DVec4>> = keys
+            .iter()
+            .map(|&(q, a, b)| VectorKey::hermite(v(q), v(a), v(b)))
+            .collect();
+        Ok(Self {
+            mode: RotationMode::Hermite,
+            data: Data::Hermite(VectorCurve::new(VectorMode::Hermite, times, &vk)?),
+        })
+    }
+
     /// Builds the curve from unit quaternion keys.
     pub fn from_quats(
         mode: RotationMode,
@@ -513,6 +554,7 @@ impl RotationCurve {
                     Data::MinimalAcceleration(MinimalAccelerationSpline::new(times, &q)?)
                 }
             }
+            RotationMode::Hermite => return Err(CurveError::HermiteWithoutTangents),
             RotationMode::MatrixLerp | RotationMode::Euler => unreachable!("handled by the caller"),
         })
     }
@@ -577,6 +619,15 @@ impl RotationCurve {
             }
             Data::Spline(s) => s.eval(segment, u),
             Data::MinimalAcceleration(s) => s.eval(segment, u),
+            Data::Hermite(c) => {
+                let v = c.eval(segment, u);
+                let len = v.length();
+                if len > 0.0 {
+                    DQuat::from_vec4(v / len)
+                } else {
+                    DQuat::IDENTITY
+                }
+            }
         };
         Orientation::Rotation(q)
     }

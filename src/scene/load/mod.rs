@@ -91,7 +91,12 @@ impl Scene {
     /// Validates the scene text `text`, as if read from `path` (which names the file in
     /// messages and anchors relative mesh paths; it need not exist unless a mesh is used).
     pub fn from_text(text: &str, path: &Path) -> Result<Scene> {
-        let loader = Loader { file: path, text };
+        let loader = Loader {
+            file: path,
+            text,
+            gltf: std::cell::RefCell::new(BTreeMap::new()),
+            import_notes: std::cell::RefCell::new(Vec::new()),
+        };
         let file: SceneFile = toml::from_str(text).map_err(|e| {
             SceneError::Invalid(Box::new(Diagnostic::new(
                 path,
@@ -111,9 +116,16 @@ impl Scene {
 pub(super) struct Loader<'a> {
     pub(super) file: &'a Path,
     pub(super) text: &'a str,
+    /// glTF files read so far (by the imports or a mesh shape), by path: each is read once.
+    pub(super) gltf: std::cell::RefCell<BTreeMap<PathBuf, Arc<crate::geometry::gltf::GltfFile>>>,
+    /// What the imports left out, for the scene's notes.
+    pub(super) import_notes: std::cell::RefCell<Vec<String>>,
 }
 
 pub(super) type Result<T> = std::result::Result<T, SceneError>;
+
+/// A loaded mesh's identity: the file, smooth shading, and the glTF part it holds.
+pub(super) type MeshKey = (PathBuf, bool, Option<crate::geometry::mesh::GltfPart>);
 
 fn key(path: &FieldPath, k: &str) -> FieldPath {
     path.key(k)
@@ -161,6 +173,14 @@ impl Loader<'_> {
             })?;
             for (name, m) in imported.materials {
                 file.materials.entry(name).or_insert(m);
+            }
+            if file.camera.is_none() {
+                file.camera = imported.camera;
+            }
+            file.lights.extend(imported.lights);
+            self.import_notes.borrow_mut().extend(imported.notes);
+            if let Some(g) = imported.gltf {
+                self.gltf.borrow_mut().insert(dir.join(&imp.path), g);
             }
             if file.objects.len() + imported.objects.len() > MAX_OBJECTS {
                 return Err(self.error(
@@ -331,8 +351,8 @@ impl Loader<'_> {
             }
         }
         let mut shapes: Vec<Shape> = Vec::new();
-        let mut meshes: BTreeMap<(PathBuf, bool), Arc<Mesh>> = BTreeMap::new();
-        let mut notes = Vec::new();
+        let mut meshes: BTreeMap<MeshKey, Arc<Mesh>> = BTreeMap::new();
+        let mut notes = self.import_notes.borrow().clone();
         let mut default_material: Option<u32> = None;
         let mut julia = Vec::new();
         let mut objects = Vec::with_capacity(file.objects.len());
@@ -375,7 +395,13 @@ impl Loader<'_> {
         let (bodies, particles, cloth_world) =
             self.simulation(file, &mut objects, &vars, &variables, &settings, &shapes)?;
 
-        let camera = self.camera(&file.camera, &object_names, &vars, &root.key("camera"))?;
+        let Some(camera_file) = &file.camera else {
+            return Err(self.error(
+                &root,
+                "the scene needs a [camera] (or an [[imports]] glTF file with a camera)",
+            ));
+        };
+        let camera = self.camera(camera_file, &object_names, &vars, &root.key("camera"))?;
 
         let mut lights = Vec::new();
         for (i, l) in file.lights.iter().enumerate() {

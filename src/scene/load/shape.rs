@@ -5,6 +5,8 @@
 //! systems (their spheres come from the bake, per frame).
 
 use super::*;
+use crate::geometry::gltf::GltfFile;
+use crate::geometry::mesh::{GltfPart, MeshFormat};
 use crate::geometry::spheres::SphereSet;
 
 impl Loader<'_> {
@@ -12,7 +14,7 @@ impl Loader<'_> {
         &self,
         s: &ShapeFile,
         p: &FieldPath,
-        meshes: &mut BTreeMap<(PathBuf, bool), Arc<Mesh>>,
+        meshes: &mut BTreeMap<MeshKey, Arc<Mesh>>,
         notes: &mut Vec<String>,
     ) -> Result<Shape> {
         let p = p.key(s.kind());
@@ -119,15 +121,42 @@ impl Loader<'_> {
                     "a Julia set's shape is built with its animated parameters",
                 ));
             }
-            ShapeFile::Mesh { path, smooth } => {
+            ShapeFile::Mesh {
+                path,
+                smooth,
+                gltf_mesh,
+                gltf_primitive,
+            } => {
                 let folder = self.file.parent().unwrap_or(Path::new(""));
                 let full = folder.join(path);
                 let smooth = smooth.unwrap_or(false);
-                let cache_key = (full.clone(), smooth);
+                let is_gltf = MeshFormat::of_path(&full) == Some(MeshFormat::Gltf);
+                let part = match (gltf_mesh, gltf_primitive) {
+                    (None, Some(_)) => {
+                        return Err(self.error(
+                            &p.key("gltf_primitive"),
+                            "`gltf_primitive` needs `gltf_mesh`",
+                        ));
+                    }
+                    (Some(_), _) if !is_gltf => {
+                        return Err(self.error(
+                            &p.key("gltf_mesh"),
+                            "`gltf_mesh` applies to glTF files (.gltf, .glb) only",
+                        ));
+                    }
+                    (Some(m), prim) => Some(GltfPart::Mesh {
+                        mesh: usize::try_from(*m).unwrap_or(usize::MAX),
+                        primitive: prim.map(|q| usize::try_from(q).unwrap_or(usize::MAX)),
+                    }),
+                    (None, None) if is_gltf => Some(GltfPart::Scene),
+                    (None, None) => None,
+                };
+                let cache_key = (full.clone(), smooth, part);
                 if let Some(m) = meshes.get(&cache_key) {
                     return Ok(Shape::Mesh(m.clone()));
                 }
-                if !full.is_file() {
+                let cached = self.gltf.borrow().get(&full).cloned();
+                if cached.is_none() && !full.is_file() {
                     return Err(self.error(
                         &p.key("path"),
                         format!(
@@ -136,8 +165,30 @@ impl Loader<'_> {
                         ),
                     ));
                 }
-                let loaded = Mesh::from_file(&full, smooth)
-                    .map_err(|e| self.error(&p.key("path"), e.to_string()))?;
+                let loaded = match part {
+                    Some(part) => {
+                        let file = match cached {
+                            Some(f) => f,
+                            None => {
+                                let f = Arc::new(
+                                    GltfFile::open(&full)
+                                        .map_err(|e| self.error(&p.key("path"), e.to_string()))?,
+                                );
+                                self.gltf.borrow_mut().insert(full.clone(), f.clone());
+                                f
+                            }
+                        };
+                        let at = if gltf_mesh.is_some() {
+                            "gltf_mesh"
+                        } else {
+                            "path"
+                        };
+                        Mesh::from_gltf_file(&file, smooth, part)
+                            .map_err(|e| self.error(&p.key(at), e.to_string()))?
+                    }
+                    None => Mesh::from_file(&full, smooth)
+                        .map_err(|e| self.error(&p.key("path"), e.to_string()))?,
+                };
                 notes.extend(loaded.notes);
                 let mesh = Arc::new(loaded.mesh);
                 meshes.insert(cache_key, mesh.clone());

@@ -247,7 +247,7 @@ pub fn scene_schema_from(reference: &Reference) -> Value {
             ("ik", array_of(ik(&b), 0)),
             ("imports", array_of(imports(&b), 0)),
         ],
-        &["camera"],
+        &[],
     );
     let top = json!({
         "$schema": DRAFT,
@@ -422,7 +422,14 @@ fn rotation_key(b: &SchemaBuilder) -> Value {
             vec![("axis_deg", tuple(number(), 3)), ("angle_deg", number())],
             &["axis_deg", "angle_deg"],
         ),
-        form(vec![("quat_wxyz", tuple(number(), 4))], &["quat_wxyz"]),
+        form(
+            vec![
+                ("quat_wxyz", tuple(number(), 4)),
+                ("in_tangent", tuple(number(), 4)),
+                ("out_tangent", tuple(number(), 4)),
+            ],
+            &["quat_wxyz"],
+        ),
         form(vec![("matrix", matrix())], &["matrix"]),
     ])
 }
@@ -715,6 +722,12 @@ fn imports(b: &SchemaBuilder) -> Value {
                 defaulted(string(), json!(crate::scene::import::STICK_FIGURE)),
             ),
             ("parent", string()),
+            (
+                "animation",
+                json!({ "anyOf": [{ "type": "string" }, { "type": "integer", "minimum": 0 }] }),
+            ),
+            ("lights", defaulted(boolean(), json!(true))),
+            ("camera", defaulted(boolean(), json!(true))),
         ],
         &["path", "name"],
     )
@@ -881,6 +894,8 @@ fn shape(b: &SchemaBuilder) -> Value {
                     vec![
                         ("path", json!({ "type": "string", "minLength": 1 })),
                         ("smooth", boolean()),
+                        ("gltf_mesh", json!({ "type": "integer", "minimum": 0 })),
+                        ("gltf_primitive", json!({ "type": "integer", "minimum": 0 })),
                     ],
                     &["path"],
                 ),

@@ -18,7 +18,7 @@ use crate::interp::key_times::{KeyTimeLimits, KeyTimes};
 use crate::interp::rotation::{RotationError, mat_from_rows, quat_from_rotation_matrix};
 use crate::interp::rotation_curve::{self, Orientation, RotationCurve, RotationKey, RotationMode};
 use crate::interp::track::{Curve, Easing, Extrapolation, Track};
-use crate::interp::vector::{self, VectorCurve, VectorKey, VectorMode};
+use crate::interp::vector::{self, TangentSide, VectorCurve, VectorKey, VectorMode};
 
 impl ScalarFile {
     /// Validates the scalar and builds its sampler. Formulas may use `t`, `frame` and the names
@@ -445,7 +445,62 @@ fn compile_rotation_track(file: &RotationTrackFile) -> Result<Track<RotationCurv
                 .map_err(|e| e.at_key(index))
         })
         .collect::<Result<_, _>>()?;
-    let curve = RotationCurve::new(mode, &times, &keys, seq).map_err(|e| match e {
+    let tangent =
+        |v: &Option<Vec<f64>>, field: &'static str| -> Result<Option<DQuat>, ValueError> {
+            match v {
+                None => Ok(None),
+                Some(_) if mode != RotationMode::Hermite => Err(ValueError::UnusedField {
+                    field,
+                    used_by: RotationMode::Hermite.name(),
+                    mode: mode.name(),
+                }),
+                Some(v) => {
+                    let w = value_of::<glam::DVec4>(v).map_err(|e| e.in_field(field))?;
+                    Ok(Some(DQuat::from_xyzw(w.y, w.z, w.w, w.x)))
+                }
+            }
+        };
+    let mut tangents = Vec::with_capacity(file.keys.len());
+    for (index, k) in file.keys.iter().enumerate() {
+        let a = tangent(&k.in_tangent, "in_tangent").map_err(|e| e.at_key(index))?;
+        let b = tangent(&k.out_tangent, "out_tangent").map_err(|e| e.at_key(index))?;
+        tangents.push((a, b));
+    }
+    let built = if mode == RotationMode::Hermite {
+        let n = keys.len();
+        let mut hk = Vec::with_capacity(n);
+        for (index, (k, (a, b))) in file.keys.iter().zip(&tangents).enumerate() {
+            // The value as written (glTF normalizes only after the sum).
+            let q = match &k.orientation {
+                OrientationFile::Quat { quat_wxyz } => {
+                    let w = value_of::<glam::DVec4>(quat_wxyz)
+                        .map_err(|e| e.in_field("quat_wxyz").at_key(index))?;
+                    DQuat::from_xyzw(w.y, w.z, w.w, w.x)
+                }
+                _ => keys[index]
+                    .to_quat()
+                    .map_err(|e| from_rotation_error(e).at_key(index))?,
+            };
+            // The first key's in-tangent and the last key's out-tangent are never used.
+            let zero = DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0);
+            let missing = |side| ValueError::MissingTangent { side }.at_key(index);
+            let a = match a {
+                Some(a) => *a,
+                None if index > 0 => return Err(missing(TangentSide::In)),
+                None => zero,
+            };
+            let b = match b {
+                Some(b) => *b,
+                None if index + 1 < n => return Err(missing(TangentSide::Out)),
+                None => zero,
+            };
+            hk.push((q, a, b));
+        }
+        RotationCurve::hermite(&times, &hk)
+    } else {
+        RotationCurve::new(mode, &times, &keys, seq)
+    };
+    let curve = built.map_err(|e| match e {
         rotation_curve::CurveError::BadKey { index, source } => {
             from_rotation_error(source).at_key(index)
         }

@@ -86,11 +86,15 @@ pub enum OrientationFile {
     Matrix { matrix: Vec<Vec<f64>> },
 }
 
-/// One key of a rotation track: a time and an orientation form.
+/// One key of a rotation track: a time and an orientation form, and for `hermite` (glTF
+/// `CUBICSPLINE`) the quaternion's derivatives `[w, x, y, z]` per second arriving at and
+/// leaving the key.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RotationKeyFile {
     pub t: f64,
     pub orientation: OrientationFile,
+    pub in_tangent: Option<Vec<f64>>,
+    pub out_tangent: Option<Vec<f64>>,
 }
 
 /// A rotation track: `{ interpolate = "slerp", order = "XYZ", keys = [...], easing,
@@ -244,6 +248,8 @@ struct RotationKeyTable {
     angle_deg: Option<f64>,
     quat_wxyz: Option<Vec<f64>>,
     matrix: Option<Vec<Vec<f64>>>,
+    in_tangent: Option<Vec<f64>>,
+    out_tangent: Option<Vec<f64>>,
 }
 
 const ORIENTATION_FORMS: &str = "`euler_deg` (with an optional `order`), `axis_deg` with \
@@ -306,6 +312,8 @@ impl TryFrom<RotationKeyTable> for RotationKeyFile {
         Ok(RotationKeyFile {
             t: k.t,
             orientation,
+            in_tangent: k.in_tangent,
+            out_tangent: k.out_tangent,
         })
     }
 }

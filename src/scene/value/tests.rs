@@ -604,7 +604,9 @@ fn file_types_hold_what_was_written() {
                     orientation: OrientationFile::Euler {
                         euler_deg: vec![1.0, 2.0, 3.0],
                         order: None
-                    }
+                    },
+                    in_tangent: None,
+                    out_tangent: None,
                 }
             );
         }

@@ -1,6 +1,7 @@
-//! `[[imports]]`: a BVH motion-capture file turned into scene objects, as file types the
-//! ordinary loader then checks and compiles, so an imported joint is an object like any other
-//! (`sample` prints it, `plot` draws it, captions and parents may name it).
+//! `[[imports]]`: a BVH motion-capture file or a glTF 2.0 scene ([`gltf`]) turned into scene
+//! objects, as file types the ordinary loader then checks and compiles, so an imported joint
+//! or node is an object like any other (`sample` prints it, `plot` draws it, captions and
+//! parents may name it). For BVH:
 //!
 //! - Every joint is an empty named `NAME/joint`, parented like the hierarchy (the roots on the
 //!   import's `parent`, else the world); every End Site an empty `NAME/joint/end`.
@@ -20,23 +21,29 @@
 //!
 //! [`objects_toml`] writes the same objects as scene text (`inbetween import --save-scene`).
 
-use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::{DQuat, DVec3};
 use thiserror::Error;
 
-use super::file::{ImportFile, MaterialFile, ObjectFile, ShapeFile};
+use super::file::{CameraFile, ImportFile, LightFile, MaterialFile, ObjectFile, ShapeFile};
 use super::value::{
     KeyFile, OrientationFile, RotationFile, RotationKeyFile, RotationTrackFile, ScalarFile,
     TrackFile, VectorFile,
 };
+use crate::geometry::gltf::{GltfError, GltfFile};
 use crate::import::bvh::{self, Bvh, BvhError};
 use crate::import::bvh_pose::{
     EulerChannelsError, euler_deg, euler_sequence, has_position, has_rotation, local_rotation,
     local_translation,
 };
 use crate::interp::rotation_curve::RotationMode;
+
+pub mod gltf;
+mod text;
+
+pub use text::{camera_toml, objects_toml};
 
 /// The material of the bones unless the import names another.
 pub const STICK_FIGURE: &str = "stick-figure";
@@ -54,6 +61,8 @@ pub const MIN_FRAME_STEP: f64 = 1e-6;
 pub enum ImportError {
     #[error("{0}")]
     Bvh(#[from] BvhError),
+    #[error("{0}")]
+    Gltf(#[from] GltfError),
     #[error("{message}")]
     Key { key: &'static str, message: String },
     #[error("interpolate = \"euler\": {0}")]
@@ -64,7 +73,7 @@ impl ImportError {
     /// The import's key the error is about (`path` for the file itself).
     pub fn key(&self) -> &'static str {
         match self {
-            ImportError::Bvh(_) => "path",
+            ImportError::Bvh(_) | ImportError::Gltf(_) => "path",
             ImportError::Key { key, .. } => key,
             ImportError::Euler(_) => "interpolate",
         }
@@ -72,11 +81,20 @@ impl ImportError {
 }
 
 /// The objects (and the shipped material, when the bones use it) of one import.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, Default)]
 pub struct Imported {
     pub objects: Vec<ObjectFile>,
-    /// `(name, material)`: [`STICK_FIGURE`] when bones are drawn in it.
+    /// `(name, material)`: [`STICK_FIGURE`] when bones are drawn in it; a glTF file's
+    /// materials.
     pub materials: Vec<(String, MaterialFile)>,
+    /// A glTF file's punctual lights (added to the scene's).
+    pub lights: Vec<LightFile>,
+    /// A glTF file's first camera (used when the scene has none).
+    pub camera: Option<CameraFile>,
+    /// What the import left out, one line each (the scene's notes).
+    pub notes: Vec<String>,
+    /// The glTF file read, whose meshes the objects' shapes name (the loader reads it once).
+    pub gltf: Option<Arc<GltfFile>>,
 }
 
 /// The shipped stick-figure material: a warm matte ochre with a soft highlight.
@@ -135,14 +153,34 @@ pub fn expand(imp: &ImportFile, scene_dir: &Path) -> Result<Imported, ImportErro
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    if ext.as_deref() != Some("bvh") {
-        return Err(key_err(
+    match ext.as_deref() {
+        Some("bvh") => {
+            let only_gltf = [
+                ("animation", imp.animation.is_some()),
+                ("lights", imp.lights.is_some()),
+                ("camera", imp.camera.is_some()),
+            ];
+            if let Some((key, _)) = only_gltf.iter().find(|(_, set)| *set) {
+                return Err(key_err(
+                    key,
+                    format!("`{key}` applies to glTF imports only"),
+                ));
+            }
+            let bvh = bvh::read(&path)?;
+            objects(&bvh, imp)
+        }
+        Some("gltf" | "glb") => {
+            let data = crate::import::gltf::read(&path)?;
+            gltf::objects(data, imp)
+        }
+        _ => Err(key_err(
             "path",
-            format!("\"{}\": imports read BVH files (.bvh)", imp.path),
-        ));
+            format!(
+                "\"{}\": imports read BVH (.bvh) and glTF (.gltf, .glb) files",
+                imp.path
+            ),
+        )),
     }
-    let bvh = bvh::read(&path)?;
-    objects(&bvh, imp)
 }
 
 /// The objects of a parsed BVH under the import's options.
@@ -151,9 +189,7 @@ pub fn expand(imp: &ImportFile, scene_dir: &Path) -> Result<Imported, ImportErro
 ///
 /// As [`expand`], but for the file.
 pub fn objects(bvh: &Bvh, imp: &ImportFile) -> Result<Imported, ImportError> {
-    if imp.name.trim().is_empty() {
-        return Err(key_err("name", "an import needs a non-empty name"));
-    }
+    check_name(imp)?;
     let mode = match &imp.interpolate {
         None => DEFAULT_INTERPOLATE,
         Some(s) => s.parse::<RotationMode>().map_err(|_| {
@@ -166,21 +202,7 @@ pub fn objects(bvh: &Bvh, imp: &ImportFile) -> Result<Imported, ImportError> {
             )
         })?,
     };
-    let scale = imp.scale.unwrap_or(1.0);
-    if !scale.is_finite() || scale <= 0.0 {
-        return Err(key_err(
-            "scale",
-            format!("scale must be positive and finite, not {scale}"),
-        ));
-    }
-    let start = imp.start.unwrap_or(0.0);
-    if !start.is_finite() || start.abs() > 1e9 {
-        return Err(key_err(
-            "start",
-            format!("start must be finite and within ±1e9 s, not {start}"),
-        ));
-    }
-    let speed = imp.speed.unwrap_or(1.0);
+    let (scale, start, speed) = timing(imp)?;
     let step = bvh.frame_time / speed;
     if !speed.is_finite() || speed <= 0.0 || !(step >= MIN_FRAME_STEP) {
         return Err(key_err(
@@ -273,7 +295,44 @@ pub fn objects(bvh: &Bvh, imp: &ImportFile) -> Result<Imported, ImportError> {
     } else {
         Vec::new()
     };
-    Ok(Imported { objects, materials })
+    Ok(Imported {
+        objects,
+        materials,
+        ..Imported::default()
+    })
+}
+
+fn check_name(imp: &ImportFile) -> Result<(), ImportError> {
+    if imp.name.trim().is_empty() {
+        return Err(key_err("name", "an import needs a non-empty name"));
+    }
+    Ok(())
+}
+
+/// `scale`, `start` and `speed`, checked (`speed` only for being positive and finite).
+fn timing(imp: &ImportFile) -> Result<(f64, f64, f64), ImportError> {
+    let scale = imp.scale.unwrap_or(1.0);
+    if !scale.is_finite() || scale <= 0.0 {
+        return Err(key_err(
+            "scale",
+            format!("scale must be positive and finite, not {scale}"),
+        ));
+    }
+    let start = imp.start.unwrap_or(0.0);
+    if !start.is_finite() || start.abs() > 1e9 {
+        return Err(key_err(
+            "start",
+            format!("start must be finite and within ±1e9 s, not {start}"),
+        ));
+    }
+    let speed = imp.speed.unwrap_or(1.0);
+    if !speed.is_finite() || speed <= 0.0 {
+        return Err(key_err(
+            "speed",
+            format!("speed must be positive and finite, not {speed}"),
+        ));
+    }
+    Ok((scale, start, speed))
 }
 
 /// A cone in `parent`'s frame from its origin (the base) to `to` (the apex), or `None` when
@@ -321,6 +380,8 @@ fn rotation(
                     euler_deg: euler_deg(joint, bvh.joint_values(j, f)).to_vec(),
                     order: None,
                 },
+                in_tangent: None,
+                out_tangent: None,
             })
             .collect();
         (Some(seq.to_string()), keys)
@@ -331,6 +392,8 @@ fn rotation(
             .map(|(f, &t)| RotationKeyFile {
                 t,
                 orientation: quat(local_rotation(joint, bvh.joint_values(j, f))),
+                in_tangent: None,
+                out_tangent: None,
             })
             .collect();
         (None, keys)
@@ -343,116 +406,4 @@ fn rotation(
         extrapolate: None,
         constant_speed: None,
     }))
-}
-
-/// A float as TOML writes it, exactly (Rust's shortest round-trip form, always with a `.` or
-/// an exponent).
-fn num(v: f64) -> String {
-    let s = format!("{v:?}");
-    if s.contains(['.', 'e', 'E']) {
-        s
-    } else {
-        format!("{s}.0")
-    }
-}
-
-fn nums(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| num(*x)).collect();
-    format!("[{}]", parts.join(", "))
-}
-
-/// A TOML string.
-fn string(s: &str) -> String {
-    toml::Value::String(s.to_owned()).to_string()
-}
-
-fn orientation(o: &OrientationFile) -> String {
-    match o {
-        OrientationFile::Quat { quat_wxyz } => format!("quat_wxyz = {}", nums(quat_wxyz)),
-        OrientationFile::Euler { euler_deg, .. } => format!("euler_deg = {}", nums(euler_deg)),
-        // The import writes only the two forms above.
-        OrientationFile::AxisAngle { .. } | OrientationFile::Matrix { .. } => String::new(),
-    }
-}
-
-/// The imported objects and materials as scene text (`[materials.NAME]` tables, then one
-/// `[[objects]]` table each), which the loader reads back into the same file types: the
-/// numbers are written in their exact round-trip form.
-pub fn objects_toml(imported: &Imported) -> String {
-    let mut out = String::new();
-    for (name, m) in &imported.materials {
-        let _ = writeln!(out, "[materials.{}]", string(name));
-        if let Some(VectorFile::Constant(a)) = &m.albedo {
-            let _ = writeln!(out, "albedo = {}", nums(a));
-        }
-        if let Some(ScalarFile::Constant(s)) = &m.specular {
-            let _ = writeln!(out, "specular = {}", num(*s));
-        }
-        if let Some(ScalarFile::Constant(s)) = &m.shininess {
-            let _ = writeln!(out, "shininess = {}", num(*s));
-        }
-        out.push('\n');
-    }
-    for o in &imported.objects {
-        let _ = writeln!(out, "[[objects]]\nname = {}", string(&o.name));
-        if let Some(p) = &o.parent {
-            let _ = writeln!(out, "parent = {}", string(p));
-        }
-        if let Some(ShapeFile::Cone { radius, height }) = &o.shape {
-            let _ = writeln!(
-                out,
-                "shape = {{ cone = {{ radius = {}, height = {} }} }}",
-                num(*radius),
-                num(*height)
-            );
-        }
-        if let Some(m) = &o.material {
-            let _ = writeln!(out, "material = {}", string(m));
-        }
-        match &o.translate {
-            Some(VectorFile::Constant(v)) => {
-                let _ = writeln!(out, "translate = {}", nums(v));
-            }
-            Some(VectorFile::Track(t)) => {
-                let _ = writeln!(
-                    out,
-                    "[objects.translate]\ninterpolate = {}\nkeys = [",
-                    string(&t.interpolate)
-                );
-                for k in &t.keys {
-                    let _ = writeln!(out, "  {{ t = {}, value = {} }},", num(k.t), nums(&k.value));
-                }
-                out.push_str("]\n");
-            }
-            _ => {}
-        }
-        match &o.rotate {
-            Some(RotationFile::Constant(c)) => {
-                let _ = writeln!(out, "rotate = {{ {} }}", orientation(c));
-            }
-            Some(RotationFile::Track(t)) => {
-                let _ = writeln!(
-                    out,
-                    "[objects.rotate]\ninterpolate = {}",
-                    string(&t.interpolate)
-                );
-                if let Some(order) = &t.order {
-                    let _ = writeln!(out, "order = {}", string(order));
-                }
-                out.push_str("keys = [\n");
-                for k in &t.keys {
-                    let _ = writeln!(
-                        out,
-                        "  {{ t = {}, {} }},",
-                        num(k.t),
-                        orientation(&k.orientation)
-                    );
-                }
-                out.push_str("]\n");
-            }
-            _ => {}
-        }
-        out.push('\n');
-    }
-    out
 }
