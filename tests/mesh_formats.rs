@@ -141,8 +141,9 @@ fn gltf_files() -> Vec<(String, Vec<u8>)> {
     let (external, bin) = w.gltf_external("tetra%20data.bin");
     vec![
         ("tetra.gltf".into(), w.gltf_embedded().into_bytes()),
-        ("tetra_external.gltf".into(), external.into_bytes()),
+        // The buffer before the file that names it: the loop renders each file as written.
         ("tetra data.bin".into(), bin),
+        ("tetra_external.gltf".into(), external.into_bytes()),
         ("tetra.GLB".into(), w.glb()),
     ]
 }

@@ -366,18 +366,20 @@ fn a_static_model_renders_with_its_camera_light_and_materials_and_save_scene_agr
 fn bad_gltf_files_are_exit_code_2_naming_the_file() {
     let dir = TempDir::new("gltf-bad");
     let good = animated();
-    let mut cases: Vec<(&str, Vec<u8>)> = Vec::new();
-    cases.push(("truncated.glb", good.glb()[..40].to_vec()));
-    let mut w = animated();
-    w.doc["nodes"][2]["children"] = json!([0]);
-    cases.push(("cycle.gltf", w.gltf_embedded().into_bytes()));
-    let mut w = animated();
-    w.doc["animations"][0]["samplers"][0]["interpolation"] = json!("CUBICSPLINE");
-    cases.push(("counts.gltf", w.gltf_embedded().into_bytes()));
-    let text = good
+    let mut cycle = animated();
+    cycle.doc["nodes"][2]["children"] = json!([0]);
+    let mut counts = animated();
+    counts.doc["animations"][0]["samplers"][0]["interpolation"] = json!("CUBICSPLINE");
+    let huge = good
         .gltf_embedded()
         .replace("\"count\":4", "\"count\":4000000000");
-    cases.push(("huge.gltf", text.into_bytes()));
+    assert!(huge.contains("4000000000"));
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("truncated.glb", good.glb()[..40].to_vec()),
+        ("cycle.gltf", cycle.gltf_embedded().into_bytes()),
+        ("counts.gltf", counts.gltf_embedded().into_bytes()),
+        ("huge.gltf", huge.into_bytes()),
+    ];
     for (name, bytes) in cases {
         std::fs::write(dir.join(name), &bytes).unwrap();
         let scene_file = dir.write("s.toml", &scene(name, ""));

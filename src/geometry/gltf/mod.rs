@@ -123,6 +123,7 @@ impl GltfFile {
             }
             buffers.push(data);
         }
+        gaps(&document).map_err(invalid)?;
         let parents = forest(&document).map_err(invalid)?;
         Ok(GltfFile {
             path: path.to_owned(),
@@ -284,6 +285,46 @@ fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), String> {
         _ => None,
     };
     Ok((json, bin))
+}
+
+/// What the `gltf` crate's validation (1.4) leaves unchecked and its accessors would unwrap:
+/// animation channels' target nodes and paths, and nodes' punctual lights.
+fn gaps(document: &gltf::Document) -> Result<(), String> {
+    use gltf::json::validation::Checked;
+    let root = document.as_json();
+    for (a, anim) in root.animations.iter().enumerate() {
+        for (c, ch) in anim.channels.iter().enumerate() {
+            if ch.target.node.value() >= root.nodes.len() {
+                return Err(format!(
+                    "animation {a} channel {c} targets node {}, but there are {} nodes",
+                    ch.target.node.value(),
+                    root.nodes.len()
+                ));
+            }
+            if !matches!(ch.target.path, Checked::Valid(_)) {
+                return Err(format!("animation {a} channel {c}: unknown target path"));
+            }
+        }
+    }
+    let lights = root
+        .extensions
+        .as_ref()
+        .and_then(|e| e.khr_lights_punctual.as_ref())
+        .map_or(0, |l| l.lights.len());
+    for (n, node) in root.nodes.iter().enumerate() {
+        if let Some(l) = node
+            .extensions
+            .as_ref()
+            .and_then(|e| e.khr_lights_punctual.as_ref())
+            && l.light.value() >= lights
+        {
+            return Err(format!(
+                "node {n} uses punctual light {}, but there are {lights}",
+                l.light.value()
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Each node's parent, checked: no node is the child of two nodes (or twice of one), and

@@ -249,6 +249,9 @@ pub fn scene_schema_from(reference: &Reference) -> Value {
         ],
         &[],
     );
+    // A camera, unless an import may bring one (the loader says when none does).
+    schema["anyOf"] = json!([{ "required": ["camera"] }, { "required": ["imports"] }]);
+    schema["x-taplo"] = json!({ "initKeys": ["camera"] });
     let top = json!({
         "$schema": DRAFT,
         "title": "inbetween scene",
