@@ -88,6 +88,22 @@ impl GltfFile {
         let root: gltf::json::Root = gltf::json::deserialize::from_slice(&json)
             .map_err(|e| invalid(format!("bad JSON: {e}")))?;
         drop(json);
+        // The crate's validator indexes the accessors by each POSITION before checking the
+        // index (gltf-json 1.4.1, `primitive_validate_hook`): check it first.
+        for (m, mesh) in root.meshes.iter().enumerate() {
+            for (p, prim) in mesh.primitives.iter().enumerate() {
+                for (semantic, a) in &prim.attributes {
+                    if a.value() >= root.accessors.len() {
+                        return Err(invalid(format!(
+                            "mesh {m} primitive {p}: attribute {semantic:?} names accessor {}, \
+                             but there are {}",
+                            a.value(),
+                            root.accessors.len()
+                        )));
+                    }
+                }
+            }
+        }
         let document = gltf::Document::from_json(root).map_err(|e| {
             invalid(match e {
                 gltf::Error::Validation(errs) => {
