@@ -554,7 +554,12 @@ impl RotationCurve {
                     Data::MinimalAcceleration(MinimalAccelerationSpline::new(times, &q)?)
                 }
             }
-            RotationMode::Hermite => return Err(CurveError::HermiteWithoutTangents),
+            // Without tangents: zero tangents (the keys used as given, unaligned).
+            RotationMode::Hermite => {
+                let z = DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0);
+                let keys: Vec<(DQuat, DQuat, DQuat)> = q.iter().map(|&k| (k, z, z)).collect();
+                return Ok(Self::hermite(times, &keys)?.data);
+            }
             RotationMode::MatrixLerp | RotationMode::Euler => unreachable!("handled by the caller"),
         })
     }

@@ -58,7 +58,7 @@ fn mode_names_round_trip() {
     assert_eq!(
         "Slerp".parse::<RotationMode>().unwrap_err().to_string(),
         "unknown rotation interpolation \"Slerp\"; expected one of: step, matrix-lerp, euler, \
-         nlerp, slerp, squad, bezier, bspline, spline, minimal-acceleration"
+         nlerp, slerp, squad, bezier, bspline, spline, minimal-acceleration, hermite"
     );
     assert_eq!(RotationMode::NAMES.len(), RotationMode::ALL.len());
 }

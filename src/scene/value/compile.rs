@@ -468,6 +468,8 @@ fn compile_rotation_track(file: &RotationTrackFile) -> Result<Track<RotationCurv
     }
     let built = if mode == RotationMode::Hermite {
         let n = keys.len();
+        // A track with no tangent at all has zero tangents; one with some needs them all.
+        let has_tangents = tangents.iter().any(|(a, b)| a.is_some() || b.is_some());
         let mut hk = Vec::with_capacity(n);
         for (index, (k, (a, b))) in file.keys.iter().zip(&tangents).enumerate() {
             // The value as written (glTF normalizes only after the sum).
@@ -486,12 +488,12 @@ fn compile_rotation_track(file: &RotationTrackFile) -> Result<Track<RotationCurv
             let missing = |side| ValueError::MissingTangent { side }.at_key(index);
             let a = match a {
                 Some(a) => *a,
-                None if index > 0 => return Err(missing(TangentSide::In)),
+                None if index > 0 && has_tangents => return Err(missing(TangentSide::In)),
                 None => zero,
             };
             let b = match b {
                 Some(b) => *b,
-                None if index + 1 < n => return Err(missing(TangentSide::Out)),
+                None if index + 1 < n && has_tangents => return Err(missing(TangentSide::Out)),
                 None => zero,
             };
             hk.push((q, a, b));

@@ -86,7 +86,7 @@ fn extensions_choose_the_format_in_any_case() {
     assert!(matches!(e, MeshError::Extension { .. }), "{e}");
     let text = e.to_string();
     assert!(
-        text.contains("model.off") && text.contains(".obj, .stl or .ply"),
+        text.contains("model.off") && text.contains(".obj, .stl, .ply, .gltf or .glb"),
         "{text}"
     );
 }
