@@ -74,8 +74,8 @@ fn interp_takes_keys_in_every_form() {
     assert_eq!(code, 0, "{err}");
     let lines: Vec<&str> = out.lines().collect();
     assert!(lines[0].starts_with("mode,t,qw,qx,qy,qz"));
-    // A header, then every rotation mode (ten) at three instants.
-    assert_eq!(lines.len(), 1 + 10 * 3);
+    // A header, then every rotation mode (eleven, with glTF's hermite) at three instants.
+    assert_eq!(lines.len(), 1 + 11 * 3);
 }
 
 #[test]
