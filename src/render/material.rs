@@ -6,7 +6,7 @@
 use glam::{Vec2, Vec3, Vec3A};
 use thiserror::Error;
 
-use super::pattern_filter::{PatternExtent, box_square_wave};
+use super::pattern_filter::{PatternExtent, box_square_wave3};
 
 /// Where a pattern is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -189,9 +189,8 @@ impl Material {
                 // on one side instead of speckled.
                 let c = p / scale + Vec3A::splat(1e-4);
                 let h = h / scale;
-                let s = box_square_wave(c.x, h.x)
-                    * box_square_wave(c.y, h.y)
-                    * box_square_wave(c.z, h.z);
+                let m = box_square_wave3(c, h);
+                let s = m.x * m.y * m.z;
                 mix(s, other)
             }
             Pattern::Stripes {
@@ -202,7 +201,7 @@ impl Material {
             } => {
                 let (p, h) = pick(space);
                 let i = usize::from(axis.min(2));
-                mix(box_square_wave(p[i] / scale, h[i] / scale), other)
+                mix(box_square_wave3(p / scale, h / scale)[i], other)
             }
             Pattern::Grid {
                 scale,

@@ -62,6 +62,30 @@ pub fn box_square_wave(x: f32, h: f32) -> f32 {
     mean.clamp(-1.0, 1.0) as f32
 }
 
+/// [`box_square_wave`] on three axes at once, bit for bit: the cells' floors are taken in vector
+/// registers (a scalar `floor` is a library call on baseline x86-64), and only an axis whose
+/// interval holds a cell boundary takes the closed form.
+#[inline]
+pub fn box_square_wave3(x: Vec3A, h: Vec3A) -> Vec3A {
+    let cell = x.floor();
+    let lo = (x - h).floor();
+    let hi = (x + h).floor();
+    let axis = |i: usize| {
+        if !(h[i] > 0.0) || lo[i] == hi[i] {
+            if (cell[i] as i64).rem_euclid(2) == 0 {
+                1.0
+            } else {
+                -1.0
+            }
+        } else {
+            let (x, h) = (f64::from(x[i]), f64::from(h[i]));
+            let mean = (square_wave_integral(x + h) - square_wave_integral(x - h)) / (2.0 * h);
+            mean.clamp(-1.0, 1.0) as f32
+        }
+    };
+    Vec3A::new(axis(0), axis(1), axis(2))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -138,6 +162,24 @@ mod tests {
                 "{got} vs {product}"
             );
             assert!((want - product).abs() < 0.1, "{want} vs {product}");
+        }
+    }
+
+    #[test]
+    fn three_axes_at_once_are_the_scalar_filter_bit_for_bit() {
+        let xs = [0.3f32, -0.97, 1.5, -2.25, 17.1, 1000.6, 0.0, -1.0];
+        let hs = [0.0f32, 0.05, 0.49, 0.5, 1.7, 10.0, 1e-7, 3.0];
+        for i in 0..xs.len() {
+            let x = Vec3A::new(xs[i], xs[(i + 3) % 8], xs[(i + 5) % 8]);
+            let h = Vec3A::new(hs[i], hs[(i + 1) % 8], hs[(i + 6) % 8]);
+            let v = box_square_wave3(x, h);
+            for a in 0..3 {
+                assert_eq!(
+                    v[a].to_bits(),
+                    box_square_wave(x[a], h[a]).to_bits(),
+                    "{x} {h}"
+                );
+            }
         }
     }
 
