@@ -381,6 +381,29 @@ mod tests {
     use crate::geometry::shapes::{Cuboid, Plane, Sphere, Torus};
     use glam::{Affine3A, Quat, Vec3};
 
+    /// The closest hit of `ray` over every instance, one by one: `(t, instance index)`.
+    fn brute_force(
+        shapes: &[Shape],
+        ray: &Ray,
+        instances: impl Iterator<Item = Instance>,
+    ) -> Option<(f32, u32)> {
+        let mut best: Option<(f32, u32)> = None;
+        for (i, inst) in instances.enumerate() {
+            let h = shapes[inst.shape as usize].intersect(
+                &inst.ray_to_object(ray),
+                0.0,
+                f32::INFINITY,
+                &mut Cost::default(),
+            );
+            if let Some(h) = h
+                && best.is_none_or(|(t, _)| h.t < t)
+            {
+                best = Some((h.t, i as u32));
+            }
+        }
+        best
+    }
+
     /// A deterministic pseudo-random number in [0, 1).
     fn rnd(i: u32) -> f32 {
         let mut h = i.wrapping_mul(0x9e37_79b9) ^ 0x85eb_ca6b;
@@ -437,21 +460,7 @@ mod tests {
             let ray = Ray::new(o, target - o);
             let mut cost = Cost::default();
             let got = accel.closest_hit(&ray, 0.0, f32::INFINITY, &mut cost);
-            // Brute force over every instance.
-            let mut best: Option<(f32, u32)> = None;
-            for (i, inst) in instances.iter().enumerate() {
-                let h = shapes[inst.shape as usize].intersect(
-                    &inst.ray_to_object(&ray),
-                    0.0,
-                    f32::INFINITY,
-                    &mut Cost::default(),
-                );
-                if let Some(h) = h
-                    && best.is_none_or(|(t, _)| h.t < t)
-                {
-                    best = Some((h.t, i as u32));
-                }
-            }
+            let best = brute_force(&shapes, &ray, instances.iter().copied());
             match (got, best) {
                 (None, None) => {}
                 (Some(g), Some((t, i)))
@@ -520,21 +529,8 @@ mod tests {
             );
             let ray = Ray::new(o, target - o);
             let got = accel.closest_hit_at(&ray, 0.0, f32::INFINITY, time, &mut Cost::default());
-            let mut best: Option<(f32, u32)> = None;
-            for i in 0..moving.len() {
-                let inst = accel.instance_at(i as u32, time).unwrap();
-                let h = shapes[inst.shape as usize].intersect(
-                    &inst.ray_to_object(&ray),
-                    0.0,
-                    f32::INFINITY,
-                    &mut Cost::default(),
-                );
-                if let Some(h) = h
-                    && best.is_none_or(|(t, _)| h.t < t)
-                {
-                    best = Some((h.t, i as u32));
-                }
-            }
+            let placed = (0..moving.len()).map(|i| accel.instance_at(i as u32, time).unwrap());
+            let best = brute_force(&shapes, &ray, placed);
             match (got, best) {
                 (None, None) => {}
                 (Some(g), Some((t, i))) => {
